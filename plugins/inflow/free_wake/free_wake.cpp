@@ -41,6 +41,36 @@ rk::ParamList wake_params(double free_turns, double far_turns, long steps) {
   };
 }
 
+// Bound circulation distribution (free_wake_solver.hpp): shared by the analyses and the inflow model.
+rk::ParamList loading_params(bool harmonics) {
+  rk::ParamList p{
+      rk::text("loading", "spanwise bound circulation: uniform (tip and root vortex only), linear (Gamma proportional to r, ideal twist) or table").one_of({"uniform", "linear", "table"}).def(std::string("uniform")),
+      rk::integer("panels", "1", "equal spanwise panels of the bound circulation (linear and table; trailers leave the panel edges inboard of the peak)").min(1).max(40).def(6L),
+      rk::matrix("circulation_table", "1, 1", "rows [r/R, Gamma/Gamma_ref] with r/R strictly increasing in [0, 1] (loading = table; linear interpolation, end values held outside)").def(rk::RealMatrix{}),
+      rk::real("inboard_free_deg", "deg", "wake age over which the inboard trailers are free (then continued rigidly); 0: prescribed").min(0.0).max(720.0).def(90.0),
+  };
+  if (harmonics) {
+    p.push_back(rk::real("gamma_1c", "1", "first-harmonic cosine amplitude of the bound circulation, Gamma (1 + g1c cos psi + g1s sin psi)").min(-0.95).max(0.95).def(0.0));
+    p.push_back(rk::real("gamma_1s", "1", "first-harmonic sine amplitude of the bound circulation (shed vortices follow)").min(-0.95).max(0.95).def(0.0));
+    p.push_back(rk::real("continuation_step", "1", "largest advance-ratio step of the continuation from hover used when Newton from the skewed helix fails").positive().max(0.5).def(0.05));
+  }
+  return p;
+}
+
+void read_loading(const rk::Params& p, rk::free_wake::Settings& s, bool harmonics) {
+  const auto& l = p.text("loading");
+  s.loading = l == "linear" ? rk::free_wake::Loading::linear : l == "table" ? rk::free_wake::Loading::table : rk::free_wake::Loading::uniform;
+  s.panels = static_cast<int>(p.integer("panels"));
+  s.inboard_free_deg = p.real("inboard_free_deg");
+  s.table_r.clear(), s.table_gamma.clear();
+  for (const auto& row : p.matrix("circulation_table")) {
+    if (row.size() != 2) throw rk::Error("each circulation_table row must be [r/R, Gamma/Gamma_ref]");
+    s.table_r.push_back(row[0]), s.table_gamma.push_back(row[1]);
+  }
+  if (s.loading == rk::free_wake::Loading::table && s.table_r.empty()) throw rk::Error("loading = \"table\" needs a circulation_table");
+  if (harmonics) s.gamma_1c = p.real("gamma_1c"), s.gamma_1s = p.real("gamma_1s"), s.continuation_step = p.real("continuation_step");
+}
+
 void read_wake(const rk::Params& p, rk::free_wake::Settings& s) {
   s.blades = static_cast<int>(p.integer("blades"));
   s.root_cutout = p.real("root_cutout");
@@ -51,6 +81,12 @@ void read_wake(const rk::Params& p, rk::free_wake::Settings& s) {
   s.tolerance = p.real("tolerance"), s.max_iterations = static_cast<int>(p.integer("max_iterations"));
   s.threads = static_cast<unsigned>(p.integer("threads"));
   if (s.steps_per_rev % s.blades != 0) throw rk::Error("steps_per_rev must be a multiple of blades");
+}
+
+std::string continuation_note(const rk::free_wake::Result& res) {
+  if (res.path.size() < 2) return "";
+  return fmt::format("; continuation in mu from hover reached mu = {} and failed at the next step of {:.4f}",
+                     res.path.size() > 2 ? res.path[res.path.size() - 2] : 0.0, res.path.back() - (res.path.size() > 2 ? res.path[res.path.size() - 2] : 0.0));
 }
 
 void write_history(rk::AnalysisContext& ctx, const rk::free_wake::Result& res, const std::string& name, bool periodic) {
@@ -74,7 +110,7 @@ void write_history(rk::AnalysisContext& ctx, const rk::free_wake::Result& res, c
 class FreeWakeHover final : public rk::Analysis {
  public:
   static rk::ParamList params() {
-    return {
+    rk::ParamList p{
         rk::integer("blades", "1", "number of blades").min(1).max(12).def(2L),
         rk::real("ct", "1", "thrust coefficient T / (rho pi R^2 (Omega R)^2)").positive().max(0.05).def(0.006),
         rk::real("root_cutout", "1", "blade root radius over R (start of the bound vortex and the root vortex)").min(0.0).below(0.9).def(0.15),
@@ -89,6 +125,8 @@ class FreeWakeHover final : public rk::Analysis {
         rk::integer("max_iterations", "1", "Newton iterations at most").min(1).max(100).def(20L),
         rk::integer("threads", "1", "threads for the Biot-Savart sums (0: all hardware threads)").min(0).max(256).def(0L),
     };
+    for (auto& q : loading_params(false)) p.push_back(q);
+    return p;
   }
 
   FreeWakeHover(const rk::Params& p, const rk::BuildContext&) {
@@ -100,6 +138,7 @@ class FreeWakeHover final : public rk::Analysis {
     s_.solidity = p.real("solidity"), s_.twist_deg = p.real("twist_deg");
     s_.tolerance = p.real("tolerance"), s_.max_iterations = static_cast<int>(p.integer("max_iterations"));
     s_.threads = static_cast<unsigned>(p.integer("threads"));
+    read_loading(p, s_, false);
   }
 
   void run(rk::AnalysisContext& ctx) override {
@@ -107,8 +146,8 @@ class FreeWakeHover final : public rk::Analysis {
     for (std::size_t i = 0; i < res.history.size(); ++i)
       ctx.progress(fmt::format("free wake Newton iteration {}: rms residual {:.3e} R", i, res.history[i]));
     if (!res.converged)
-      throw rk::SolverError(fmt::format("the free wake did not converge in {} Newton iterations (rms residual {:.2e} R)",
-                                        s_.max_iterations, res.history.back()));
+      throw rk::SolverError(fmt::format("the free wake did not converge in {} Newton iterations (rms residual {:.2e} R; largest: {})",
+                                        s_.max_iterations, res.history.back(), res.worst));
     const rk::wake::Landgrebe lg{s_.ct, s_.solidity, s_.twist_deg, s_.blades};
     rk::Table geo{"free_wake_geometry", {"age_deg", "r", "z", "theta_deg", "landgrebe_r", "landgrebe_z"}, {}};
     rk::PlotSeries fr{"free wake", {}, {}}, lr{"Landgrebe (1972)", {}, {}, false, true}, fz = fr, lz = lr;
@@ -125,7 +164,7 @@ class FreeWakeHover final : public rk::Analysis {
     ctx.output().write_file("tip_vortex_radius.svg", rk::Plot{"Tip vortex contraction: " + title, "wake age (deg)", "r / R", {fr, lr}}.svg());
     ctx.output().write_file("tip_vortex_descent.svg", rk::Plot{"Tip vortex descent: " + title, "wake age (deg)", "z / R", {fz, lz}}.svg());
     // Inflow along blade 0 from the converged wake (positive down, over Omega R).
-    const auto segs = rk::free_wake::filaments(s_, res.tip[0]);
+    const auto segs = rk::free_wake::filaments(s_, res);
     rk::Table inflow{"free_wake_inflow", {"r", "lambda_i", "lambda_momentum"}, {}};
     const double lm = std::sqrt(s_.ct / 2.0);
     for (int i = 0; i < 20; ++i) {
@@ -148,6 +187,7 @@ class FreeWakeForward final : public rk::Analysis {
  public:
   static rk::ParamList params() {
     auto p = wake_params(2.0, 4.0, 24L);
+    for (auto& q : loading_params(true)) p.push_back(q);
     p.push_back(rk::real("ct", "1", "thrust coefficient T / (rho pi R^2 (Omega R)^2)").positive().max(0.05).def(0.006));
     p.push_back(rk::real("mu", "1", "advance ratio V cos(alpha) / (Omega R); 0 solves the periodic equations at hover").min(0.0).max(0.5).def(0.2));
     p.push_back(rk::real("mu_z", "1", "free-stream inflow ratio V sin(alpha) / (Omega R), positive down through the disk").min(-0.2).max(0.2).def(0.0));
@@ -156,18 +196,22 @@ class FreeWakeForward final : public rk::Analysis {
 
   FreeWakeForward(const rk::Params& p, const rk::BuildContext&) {
     read_wake(p, s_);
+    read_loading(p, s_, true);
     s_.ct = p.real("ct"), s_.mu = p.real("mu"), s_.mu_z = p.real("mu_z");
   }
 
   void run(rk::AnalysisContext& ctx) override {
-    const auto res = rk::free_wake::relax_forward(s_);
+    const auto res = s_.mu == 0.0 ? rk::free_wake::relax_forward(s_) : rk::free_wake::relax(s_);
+    if (res.path.size() > 1)
+      ctx.progress(fmt::format("Newton from the skewed helix failed; continuation in mu from hover through {} steps", res.path.size() - 1));
     for (std::size_t i = 0; i < res.history.size(); ++i)
       ctx.progress(fmt::format("free wake Newton iteration {}: rms residual {:.3e} R, periodicity {:.3e} R", i, res.history[i],
                                res.periodicity[i]));
     write_history(ctx, res, "free_wake_forward_history", true);
     if (!res.converged)
-      throw rk::SolverError(fmt::format("the forward-flight free wake did not converge in {} Newton iterations (rms residual {:.2e} R)",
-                                        s_.max_iterations, res.history.back()));
+      throw rk::SolverError(fmt::format("the forward-flight free wake did not converge at mu = {} in {} Newton iterations (rms residual "
+                                        "{:.2e} R; largest: {}{})",
+                                        res.path.back(), s_.max_iterations, res.history.back(), res.worst, continuation_note(res)));
     const int N = s_.steps_per_rev, n = static_cast<int>(res.age.size()) - 1;
     rk::Table geo{"free_wake_forward_geometry", {"psi_deg", "age_deg", "x", "y", "z"}, {}};
     for (int i = 0; i < N; ++i)
@@ -241,11 +285,17 @@ class FreeWakeInflow final : public rk::Inflow {
  public:
   static rk::ParamList params() {
     auto p = wake_params(1.5, 20.0, 12L);
+    for (auto& q : loading_params(false)) p.push_back(q);
+    p.push_back(rk::real("continuation_step", "1", "largest advance-ratio step of the continuation from hover used when Newton from the skewed helix fails").positive().max(0.5).def(0.05));
     p.push_back(rk::real("far_turns_forward", "1", "rigid far-wake length in revolutions when mu > 0 (the wake leaves the disk)").min(0.0).max(100.0).def(3.0));
     return p;
   }
 
-  FreeWakeInflow(const rk::Params& p, const rk::BuildContext&) : far_forward_(p.real("far_turns_forward")) { read_wake(p, s_); }
+  FreeWakeInflow(const rk::Params& p, const rk::BuildContext&) : far_forward_(p.real("far_turns_forward")) {
+    read_wake(p, s_);
+    read_loading(p, s_, false);
+    s_.continuation_step = p.real("continuation_step");
+  }
 
   double inflow_ratio(const rk::RotorCondition& c, const rk::RotorLoads& l, std::span<const double>, double r,
                       double psi) const override {
@@ -290,8 +340,9 @@ class FreeWakeInflow final : public rk::Inflow {
     const auto res = rk::free_wake::relax(w->s);
     if (!res.converged)
       throw rk::SolverError(fmt::format("the free wake did not converge at CT = {}, mu = {}, mu_z = {} (rms residual {:.2e} R after {} "
-                                        "Newton iterations)",
-                                        l.ct, c.mu, c.mu_z, res.history.back(), res.history.size() - 1));
+                                        "Newton iterations at mu = {}; largest: {}{})",
+                                        l.ct, c.mu, c.mu_z, res.history.back(), res.history.size() - 1, res.path.back(), res.worst,
+                                        continuation_note(res)));
     const int levels = res.tip.size() == 1 ? 1 : w->s.steps_per_rev;
     for (int i = 0; i < levels; ++i) w->levels.push_back(rk::free_wake::wake_at(w->s, res, i));
     if (cache_.size() >= 16) cache_.clear();

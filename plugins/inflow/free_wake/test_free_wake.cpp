@@ -1,7 +1,9 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <map>
 #include <numbers>
+#include <tuple>
 
 #include <rotorkit/conformance.hpp>
 #include <rotorkit/inflow.hpp>
@@ -28,6 +30,18 @@ rk::free_wake::Settings coarse() {
 TEST_CASE("free_wake: the hover wake converges to a steady geometry") {
   auto res = rk::free_wake::relax(coarse());
   REQUIRE(res.converged);
+  // Uniform loading reproduces the previous (tip- and root-vortex only) version: its tip markers
+  // (commit aef7ee9, same settings, printed to 17 digits) to 1e-13 R (measured: bit for bit; the
+  // filaments are the same in the same order; 1e-13 leaves room for a compiler's summation order).
+  const double previous[5][4] = {{1, 0.96089302116923958, -0.2560691232002662, 0.0044062897785628746},
+                                 {12, -0.89886745355902087, -0.013813466984118342, 0.017100594552899445},
+                                 {24, 0.81561562680254485, 0.030581173992191811, -0.10812537805826862},
+                                 {48, 0.76583923013002508, 0.080411412039068195, -0.40609837885830624},
+                                 {72, 0.81649142550494092, 0.14072541614137871, -0.66963214305349406}};
+  for (const auto& p : previous) {
+    const auto& q = res.tip[0][static_cast<std::size_t>(p[0])];
+    CHECK((q - Eigen::Vector3d(p[1], p[2], p[3])).norm() < 1e-13);
+  }
   CHECK(res.history.size() <= 9);
   CHECK(res.history.back() < 1e-10);
   const auto n = res.history.size();
@@ -164,6 +178,22 @@ threads = 2
   CHECK(std::abs(chi - chi_m) < 1.5);
   auto geo = rk::testing::read_csv(out / "free_wake_forward_geometry.csv");
   CHECK(geo.rows.size() == 12 * 19);
+  // Uniform loading reproduces the previous version's periodic wake (commit aef7ee9, same case:
+  // blade-frame tip markers {step, k, x, y, z}) to 1e-12 R (measured 1.1e-16 R: the same
+  // filaments; the vectorised sums' order can differ with the arrays' alignment).
+  const double previous[6][5] = {{0, 1, 0.98181944785355302, -0.48117690582427775, -0.01944830590934167},
+                                 {0, 9, 0.77942471817911008, 0.96944476288775905, 0.07227486661291406},
+                                 {0, 18, 0.79899316472757942, 0.038334387597008385, 0.004446028356875853},
+                                 {5, 1, 0.78725694412842684, -0.53947224216784784, 0.0018903560662215757},
+                                 {5, 9, -0.85001380875040899, 0.52211523797460746, -0.033482494673656431},
+                                 {5, 18, -2.4241088170592642, -1.3701510002424178, -0.13015149459293077}};
+  for (const auto& p : previous) {
+    const Eigen::Vector3d q = rk::free_wake::rotate(p[0] * pi / 6.0, Eigen::Vector3d(p[2], p[3], p[4]));
+    const std::size_t row = static_cast<std::size_t>(p[0] * 19 + p[1]);
+    CHECK(std::abs(geo.number(row, "x") - q.x()) < 1e-12);
+    CHECK(std::abs(geo.number(row, "y") - q.y()) < 1e-12);
+    CHECK(std::abs(geo.number(row, "z") - q.z()) < 1e-12);
+  }
   for (const char* f : {"free_wake_forward_history.svg", "tip_vortex_side.svg", "tip_vortex_top.svg", "inflow_longitudinal.svg"})
     CHECK(std::filesystem::exists(out / f));
 }
@@ -189,7 +219,162 @@ TEST_CASE("free_wake inflow model: blade-point inflow from the relaxed wake") {
   CHECK_THROWS_WITH(m->inflow_ratio(c, {-0.006, 0.0, 0.0}, {}, 0.5, 0.0), Catch::Contains("positive thrust"));
 }
 
+namespace {
+// Hover with inboard trailers, coarse: 12 steps (30 deg), 2 free turns, 10 far turns, 6 panels,
+// inboard trailers free over 90 deg.
+rk::free_wake::Settings coarse_inboard(rk::free_wake::Loading loading) {
+  rk::free_wake::Settings s;
+  s.steps_per_rev = 12, s.free_turns = 2.0, s.far_turns = 10.0, s.threads = 2, s.loading = loading, s.panels = 6;
+  s.inboard_free_deg = 90.0;
+  return s;
+}
+}  // namespace
+
+// A table of constant circulation on 6 panels has inboard trailers of zero strength (left out of
+// the filaments; their free markers are passive tracers): the tip vortex must be the uniform
+// loading's, to the Newton tolerance (both converge below 1e-15 R; tolerance 1e-10 R, the
+// difference Jacobians differ). The zero-strength trailers move with the flow: the one next to
+// the tip stays inside the tip vortex.
+TEST_CASE("free_wake: constant tabulated circulation on panels reproduces the uniform loading") {
+  auto s = coarse_inboard(rk::free_wake::Loading::table);
+  s.table_r = {0.0, 1.0}, s.table_gamma = {1.0, 1.0};
+  const auto tab = rk::free_wake::relax(s);
+  const auto uni = rk::free_wake::relax(coarse_inboard(rk::free_wake::Loading::uniform));
+  REQUIRE(tab.converged);
+  REQUIRE(uni.converged);
+  REQUIRE(tab.inboard[0].size() == 5);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < uni.tip[0].size(); ++k) worst = std::max(worst, (tab.tip[0][k] - uni.tip[0][k]).norm());
+  INFO("largest tip-marker difference " << worst << " R");
+  CHECK(worst < 1e-10);
+  const auto& outer = tab.inboard[0][4];
+  CHECK(std::hypot(outer.back().x(), outer.back().y()) < std::hypot(tab.tip[0][3].x(), tab.tip[0][3].y()));
+}
+
+// Kelvin / Helmholtz on the lattice of one blade in forward flight (linear loading on 4 panels,
+// first harmonics g1c = 0.2, g1s = 0.1, mu = 0.2, the starting geometry): the bound vortex
+// carries Gamma(r, psi) of the distribution (to 1e-15); vortex lines do not end: at every
+// lattice node the strengths in and out balance to round-off (1e-15 of Gamma_ref) except at the
+// wake's ends (one per line: root, 3 inboard trailers, tip); at every age the inboard trailers
+// carry the root-to-peak circulation change; over a revolution the shed strengths of each panel
+// sum to zero (periodic loading; 1e-15) while one shed strength is of order 0.1 Gamma_ref.
+TEST_CASE("free_wake: trailed and shed vortices conserve circulation (Kelvin, Helmholtz)") {
+  rk::free_wake::Settings s;
+  s.mu = 0.2, s.steps_per_rev = 12, s.free_turns = 1.0, s.far_turns = 1.0, s.loading = rk::free_wake::Loading::linear, s.panels = 4;
+  s.gamma_1c = 0.2, s.gamma_1s = 0.1;
+  const rk::free_wake::Wake w(s, false);
+  REQUIRE(w.T == 3);
+  const Eigen::VectorXd x = w.start();
+  const double psi = 2 * w.d;
+  rk::free_wake::Markers tip(w.n + 1);
+  std::vector<rk::free_wake::Markers> in(w.T, rk::free_wake::Markers(w.m + 1));
+  for (int k = 0; k <= w.n; ++k) tip[k] = rk::free_wake::rotate(psi, w.marker(x, 2, 0, k));
+  for (int t = 0; t < w.T; ++t)
+    for (int k = 0; k <= w.m; ++k) in[t][k] = rk::free_wake::rotate(psi, w.marker(x, 2, t + 1, k));
+  rk::biot_savart::Segments seg;
+  rk::free_wake::add_blade(s, w.sp, psi, tip, in, seg);
+  const int T = w.T, n = w.n, K = n + static_cast<int>(std::ceil(s.far_turns * s.steps_per_rev)), N = s.steps_per_rev;
+  REQUIRE(static_cast<int>(seg.size()) == (T + 1) + K + K + T * K + K * (T + 1));
+  const double g = w.sp.gamma_ref;
+  for (int j = 0; j <= T; ++j) {
+    const double mid = 0.5 * (w.sp.r[j] + w.sp.r[j + 1]);
+    CHECK(std::abs(seg.gamma[j] - rk::free_wake::bound_circulation(s, w.sp, mid, psi)) < 1e-15);
+  }
+  std::map<std::tuple<double, double, double>, double> net;
+  for (std::size_t i = 0; i < seg.size(); ++i) {
+    net[{seg.ax[i], seg.ay[i], seg.az[i]}] -= seg.gamma[i];
+    net[{seg.bx[i], seg.by[i], seg.bz[i]}] += seg.gamma[i];
+  }
+  int open = 0;
+  for (const auto& [node, sum] : net) open += std::abs(sum) > 1e-15 * g;
+  CHECK(open == T + 2);
+  const std::size_t trailers = static_cast<std::size_t>((T + 1) + 2 * K), shed = trailers + static_cast<std::size_t>(T * K);
+  for (int k : {0, 5, 17}) {
+    double sum = 0.0;
+    for (int e = 0; e < T; ++e) sum += seg.gamma[trailers + static_cast<std::size_t>(e * K + k)];
+    const double a = psi - k * w.d, root = rk::free_wake::bound_circulation(s, w.sp, s.root_cutout + 1e-9, a);
+    const double peak = rk::free_wake::bound_circulation(s, w.sp, 1.0, a);
+    CHECK(std::abs(sum - (root - peak)) < 1e-15);
+  }
+  for (int j = 0; j <= T; ++j) {
+    double sum = 0.0, largest = 0.0;
+    for (int k = 1; k <= N; ++k) {
+      const double v = seg.gamma[shed + static_cast<std::size_t>((k - 1) * (T + 1) + j)];
+      sum += v, largest = std::max(largest, std::abs(v));
+    }
+    CHECK(std::abs(sum) < 1e-15);
+    CHECK(largest > 0.02 * g * w.sp.g[j]);
+  }
+}
+
+// Hover with linear loading Gamma = Gamma_ref r on 6 panels (CT = 0.006, Gamma_ref from the
+// Kutta-Joukowski thrust integral), against the uniform loading with the same discretisation:
+// - the Kutta-Joukowski thrust of the discrete distribution is CT (to 1e-14);
+// - the disk-average inflow is within 10% of momentum theory sqrt(CT/2) (Johnson, Rotorcraft
+//   Aeromechanics, ch. 3; measured -5.6%; the unloaded root and the upwash outside the
+//   contracted tip vortex lower it, -4.4% for uniform loading at this discretisation);
+// - the inflow follows the loading: over the mid-span it grows outboard, lambda(0.7)/lambda(0.3)
+//   above sqrt(0.7/0.3) = 1.53, the blade-element momentum ratio for Gamma ~ r (measured 2.4),
+//   while the uniform loading's varies by less than 30% (measured 1.27);
+// - the tip vortex, 1.4 times stronger than the uniform loading's, descends faster in the first
+//   revolution, toward Landgrebe's (fitted to real, outboard-loaded blades): |z - z_L| smaller.
+TEST_CASE("free_wake: hover with linear (Gamma ~ r) loading against uniform loading and Landgrebe") {
+  const auto s = coarse_inboard(rk::free_wake::Loading::linear);
+  const auto lin = rk::free_wake::relax(s);
+  const auto su = coarse_inboard(rk::free_wake::Loading::uniform);
+  const auto uni = rk::free_wake::relax(su);
+  REQUIRE(lin.converged);
+  REQUIRE(uni.converged);
+  const auto sp = rk::free_wake::span(s);
+  double ct = 0.0;
+  const int fine = 6000;
+  for (int i = 0; i < fine; ++i) {
+    const double r = s.root_cutout + (1 - s.root_cutout) * (i + 0.5) / fine;
+    ct += s.blades / pi * r * rk::free_wake::bound_circulation(s, sp, r, 0.0) * (1 - s.root_cutout) / fine;
+  }
+  CHECK(std::abs(ct / s.ct - 1) < 1e-10);
+  const double lm = std::sqrt(s.ct / 2);
+  const double avg = rk::free_wake::disk_average(s, lin);
+  INFO("disk-average inflow " << avg << ", momentum " << lm);
+  CHECK(std::abs(avg / lm - 1) < 0.1);
+  auto ring = [&](const rk::free_wake::Settings& st, const rk::free_wake::Result& r, double radius) {
+    const auto segs = rk::free_wake::filaments(st, r);
+    double sum = 0.0;
+    for (int m = 0; m < 36; ++m) {
+      const double a = 2 * pi * (m + 0.5) / 36;
+      sum -= rk::biot_savart::velocity(segs, {radius * std::cos(a), radius * std::sin(a), 0.0}).z();
+    }
+    return sum / 36;
+  };
+  const double lin_ratio = ring(s, lin, 0.7) / ring(s, lin, 0.3), uni_ratio = ring(su, uni, 0.7) / ring(su, uni, 0.3);
+  INFO("lambda(0.7)/lambda(0.3): linear " << lin_ratio << ", uniform " << uni_ratio);
+  CHECK(lin_ratio > std::sqrt(0.7 / 0.3));
+  CHECK(std::abs(uni_ratio - 1) < 0.3);
+  const rk::wake::Landgrebe lg{s.ct, s.solidity, s.twist_deg, s.blades};
+  const double zl = lin.tip[0][12].z(), zu = uni.tip[0][12].z(), zL = lg.axial(2 * pi);
+  INFO("tip vortex z one revolution old: linear " << zl << ", uniform " << zu << ", Landgrebe " << zL);
+  CHECK(zl < zu);
+  CHECK(std::abs(zl - zL) < std::abs(zu - zL));
+}
+
+// Non-convergence is a SolverError naming the condition and where the residual is largest.
+TEST_CASE("free_wake inflow model: non-convergence names the condition and the worst marker") {
+  rk::inflow_test::Library lib(ROTORKIT_PLUGIN_FILE);
+  auto m = lib.make<rk::Inflow>("inflow", "free_wake", {{"max_iterations", 1L}, {"far_turns", 2.0}, {"free_turns", 1.0}});
+  rk::RotorCondition c;
+  rk::RotorLoads l{0.006, 0.0, 0.0};
+  CHECK_THROWS_WITH(m->inflow_ratio(c, l, {}, 0.5, 0.0), Catch::Contains("mu = 0") && Catch::Contains("tip vortex at blade azimuth"));
+}
+
 TEST_CASE("free_wake: bad input is refused with one sentence") {
+  {
+    auto s = coarse_forward(0.2);
+    s.loading = rk::free_wake::Loading::table;
+    s.table_r = {0.5, 0.4}, s.table_gamma = {1.0, 1.0};
+    CHECK_THROWS_WITH(rk::free_wake::relax_forward(s), Catch::Contains("increase strictly"));
+    s.table_r = {0.0, 1.0}, s.gamma_1c = 0.8, s.gamma_1s = 0.8;
+    CHECK_THROWS_WITH(rk::free_wake::relax_forward(s), Catch::Contains("keeps its sign"));
+  }
   auto s = coarse_forward(0.2);
   s.steps_per_rev = 13;
   CHECK_THROWS_WITH(rk::free_wake::relax_forward(s), Catch::Contains("multiple of the number of blades"));
