@@ -83,10 +83,18 @@ void read_wake(const rk::Params& p, rk::free_wake::Settings& s) {
   if (s.steps_per_rev % s.blades != 0) throw rk::Error("steps_per_rev must be a multiple of blades");
 }
 
+// How the transition remedies went (empty when Newton from the helix was the only attempt).
 std::string continuation_note(const rk::free_wake::Result& res) {
-  if (res.path.size() < 2) return "";
-  return fmt::format("; continuation in mu from hover reached mu = {} and failed at the next step of {:.4f}",
-                     res.path.size() > 2 ? res.path[res.path.size() - 2] : 0.0, res.path.back() - (res.path.size() > 2 ? res.path[res.path.size() - 2] : 0.0));
+  std::string note;
+  if (res.cores.size() == 1)
+    note += fmt::format("; Newton with the core radius doubled to {:.4f} R did not converge either", res.cores.front());
+  else if (!res.cores.empty())
+    note += fmt::format("; continuation in the core radius from {:.4f} R reached {:.4f} R", res.cores.front(),
+                        res.converged ? res.cores.back() : res.cores[res.cores.size() - 2]);
+  if (res.path.size() > 1)
+    note += fmt::format("; continuation in mu from hover reached mu = {:.4f}",
+                        res.converged ? res.path.back() : res.path.size() > 2 ? res.path[res.path.size() - 2] : 0.0);
+  return note;
 }
 
 void write_history(rk::AnalysisContext& ctx, const rk::free_wake::Result& res, const std::string& name, bool periodic) {
@@ -165,13 +173,39 @@ class FreeWakeHover final : public rk::Analysis {
     ctx.output().write_file("tip_vortex_descent.svg", rk::Plot{"Tip vortex descent: " + title, "wake age (deg)", "z / R", {fz, lz}}.svg());
     // Inflow along blade 0 from the converged wake (positive down, over Omega R).
     const auto segs = rk::free_wake::filaments(s_, res);
-    rk::Table inflow{"free_wake_inflow", {"r", "lambda_i", "lambda_momentum"}, {}};
+    // lambda_annulus: blade-element momentum of the annulus, 4 pi r v^2 = Nb r Gamma (Omega R units).
+    rk::Table inflow{"free_wake_inflow", {"r", "lambda_i", "lambda_momentum", "lambda_annulus"}, {}};
     const double lm = std::sqrt(s_.ct / 2.0);
+    const auto sp = rk::free_wake::span(s_);
     for (int i = 0; i < 20; ++i) {
       const double r = (i + 0.5) / 20.0;
-      inflow.add({r, -rk::biot_savart::velocity(segs, {r, 0.0, 0.0}).z(), lm});
+      inflow.add({r, -rk::biot_savart::velocity(segs, {r, 0.0, 0.0}).z(), lm,
+                  std::sqrt(s_.blades * rk::free_wake::bound_circulation(s_, sp, r, 0.0) / (4.0 * std::numbers::pi))});
     }
     ctx.output().write_table(inflow);
+    if (!res.inboard[0].empty()) {
+      // Inboard trailers (free part) beside the tip vortex: radius and height against wake age.
+      const auto sp = rk::free_wake::span(s_);
+      rk::Table in{"free_wake_inboard", {"r_release", "age_deg", "r", "z"}, {}};
+      std::vector<rk::PlotSeries> side{{"tip vortex", {}, {}}};
+      const std::size_t m = res.inboard[0][0].size();
+      for (std::size_t k = 0; k < std::min(res.tip[0].size(), 2 * m + 1); ++k) {
+        const auto& p = res.tip[0][k];
+        side[0].x.push_back(std::hypot(p.x(), p.y())), side[0].y.push_back(p.z());
+      }
+      for (std::size_t t = 0; t < res.inboard[0].size(); ++t) {
+        rk::PlotSeries ser{fmt::format("trailer from r/R = {:.3f}", sp.r[t + 1]), {}, {}, true};
+        for (std::size_t k = 0; k < m; ++k) {
+          const auto& p = res.inboard[0][t][k];
+          in.add({sp.r[t + 1], res.age[k] * deg, std::hypot(p.x(), p.y()), p.z()});
+          ser.x.push_back(std::hypot(p.x(), p.y())), ser.y.push_back(p.z());
+        }
+        side.push_back(ser);
+      }
+      ctx.output().write_table(in);
+      ctx.output().write_file("inboard_trailers.svg",
+                              rk::Plot{"Free inboard trailers and tip vortex (r, z), " + title, "r / R", "z / R", side}.svg());
+    }
     ctx.progress(fmt::format("free wake converged in {} Newton iterations, {:.2f} s, {:.3g} Biot-Savart interactions",
                              res.history.size() - 1, res.seconds, double(res.interactions)));
   }
@@ -202,8 +236,7 @@ class FreeWakeForward final : public rk::Analysis {
 
   void run(rk::AnalysisContext& ctx) override {
     const auto res = s_.mu == 0.0 ? rk::free_wake::relax_forward(s_) : rk::free_wake::relax(s_);
-    if (res.path.size() > 1)
-      ctx.progress(fmt::format("Newton from the skewed helix failed; continuation in mu from hover through {} steps", res.path.size() - 1));
+    if (!res.cores.empty()) ctx.progress("Newton from the skewed helix stalled (transition)" + continuation_note(res));
     for (std::size_t i = 0; i < res.history.size(); ++i)
       ctx.progress(fmt::format("free wake Newton iteration {}: rms residual {:.3e} R, periodicity {:.3e} R", i, res.history[i],
                                res.periodicity[i]));
@@ -211,7 +244,7 @@ class FreeWakeForward final : public rk::Analysis {
     if (!res.converged)
       throw rk::SolverError(fmt::format("the forward-flight free wake did not converge at mu = {} in {} Newton iterations (rms residual "
                                         "{:.2e} R; largest: {}{})",
-                                        res.path.back(), s_.max_iterations, res.history.back(), res.worst, continuation_note(res)));
+                                        s_.mu, s_.max_iterations, res.history.back(), res.worst, continuation_note(res)));
     const int N = s_.steps_per_rev, n = static_cast<int>(res.age.size()) - 1;
     rk::Table geo{"free_wake_forward_geometry", {"psi_deg", "age_deg", "x", "y", "z"}, {}};
     for (int i = 0; i < N; ++i)
@@ -340,8 +373,8 @@ class FreeWakeInflow final : public rk::Inflow {
     const auto res = rk::free_wake::relax(w->s);
     if (!res.converged)
       throw rk::SolverError(fmt::format("the free wake did not converge at CT = {}, mu = {}, mu_z = {} (rms residual {:.2e} R after {} "
-                                        "Newton iterations at mu = {}; largest: {}{})",
-                                        l.ct, c.mu, c.mu_z, res.history.back(), res.history.size() - 1, res.path.back(), res.worst,
+                                        "Newton iterations; largest: {}{})",
+                                        l.ct, c.mu, c.mu_z, res.history.back(), res.history.size() - 1, res.worst,
                                         continuation_note(res)));
     const int levels = res.tip.size() == 1 ? 1 : w->s.steps_per_rev;
     for (int i = 0; i < levels; ++i) w->levels.push_back(rk::free_wake::wake_at(w->s, res, i));

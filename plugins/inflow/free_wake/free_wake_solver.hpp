@@ -32,8 +32,9 @@
 // so the forward-flight geometry is periodic by construction and, at mu = 0, the hover
 // geometry (Q_i,k = Q_k) solves it exactly. Blade q at step i is blade 0 at step i + q N / Nb.
 // Both systems are solved by Newton's method (Jacobian by central differences, step halving,
-// Levenberg-Marquardt far from the solution); in transition (small mu) by continuation in mu
-// (relax_forward_continued). Vatistas n = 2 cores grow with age (Squire / Bhagwat & Leishman):
+// Levenberg-Marquardt far from the solution); in transition, where Newton from the skewed helix
+// stalls, by continuation in the core radius (relax_forward_core_continued) and, failing that,
+// in mu from hover (relax_forward_continued). Vatistas n = 2 cores grow with age (Squire / Bhagwat & Leishman):
 // rc^2 = rc0^2 + 4 alpha nu_eff psi_w, alpha = 1.25643, nu_eff = delta nu / (Omega R^2).
 #include <algorithm>
 #include <chrono>
@@ -94,7 +95,8 @@ struct Result {
   Eigen::VectorXd x;                  // the unknowns (solver layout)
   std::vector<double> history;        // rms residual per marker after each Newton iteration (R)
   std::vector<double> periodicity;    // rms residual of the equations closing the period (forward flight)
-  std::vector<double> path;           // continuation: the advance ratios solved on the way (last = mu)
+  std::vector<double> path;           // continuation in mu: the advance ratios solved on the way (last: the one tried last)
+  std::vector<double> cores;          // continuation in the core radius: the radii solved on the way (last: tried last)
   std::string worst;                  // where the largest marker residual is (filament, azimuth, age)
   bool converged = false;
   double seconds = 0.0;
@@ -550,50 +552,91 @@ inline Result relax_forward(const Settings& s, const Result* from = nullptr) {
   return solve(s, false, x);
 }
 
-// Transition: Newton from the skewed helix stalls at small advance ratios (the wake stays under
-// the disk and passes close to the blades; the helix is far from the solution). Continuation in
-// mu from the hover geometry: mu_0 = 0 (hover solver), then steps of at most continuation_step,
-// each Newton started from the previous solution, a step halved (up to 6 times) when it fails.
+// Natural-parameter continuation of the periodic wake: from `prev` (solved at value `from`)
+// toward `to` in steps of at most `step`, each Newton started from the last solution; a failed
+// step is halved (giving up below step / 64). `set` writes a value into the settings. `path`
+// gets the values solved (on failure, last the one tried last).
+template <class Set>
+Result continuation(const Settings& s, Result prev, double from, double to, double step, Set&& set, std::vector<double>& path) {
+  long count = prev.interactions;
+  path = {from};
+  const double sign = to > from ? 1.0 : -1.0;
+  double at = from, h = step;
+  while (prev.converged && sign * (to - at) > 0.0) {
+    double v = at + sign * std::min(h, sign * (to - at));
+    if (std::abs(to - v) < 1e-3 * step) v = to;
+    Settings c = s;
+    set(c, v);
+    Result next = relax_forward(c, &prev);
+    count += next.interactions;
+    if (next.converged) {
+      at = v, prev = std::move(next), path.push_back(v);
+      continue;
+    }
+    if (std::abs(v - at) < step / 64.0) {
+      prev = std::move(next), path.push_back(v);
+      break;
+    }
+    h = 0.5 * std::abs(v - at);
+  }
+  prev.interactions = count;
+  return prev;
+}
+
+// Transition, last remedy: continuation in mu from the hover geometry (mu = 0, the hover
+// solver) in steps of at most continuation_step. It folds with 30-degree steps (at mu ~ 0.082
+// from hover; down from the helix branch at mu ~ 0.104), hence the core continuation first.
 inline Result relax_forward_continued(const Settings& s) {
   check(s);
   const auto t0 = std::chrono::steady_clock::now();
   Settings h = s;
   h.mu = 0.0;
-  Result prev = steady_loading(s) ? relax_hover(h) : relax_forward(h);
-  long count = prev.interactions;
-  std::vector<double> path{0.0};
-  double mu = 0.0, dmu = std::min(s.continuation_step, s.mu);
-  while (prev.converged && mu < s.mu) {
-    Settings c = s;
-    c.mu = std::min(s.mu, mu + dmu);
-    Result next = relax_forward(c, &prev);
-    count += next.interactions;
-    if (next.converged) {
-      mu = c.mu, prev = std::move(next), path.push_back(mu);
-      continue;
-    }
-    if (dmu < s.continuation_step / 64.0) {
-      prev = std::move(next);
-      path.push_back(c.mu);
-      break;
-    }
-    dmu *= 0.5;
-  }
-  prev.path = path;
-  prev.interactions = count;
-  prev.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return prev;
+  std::vector<double> path;
+  Result res = continuation(s, steady_loading(s) ? relax_hover(h) : relax_forward(h), 0.0, s.mu, s.continuation_step,
+                            [](Settings& c, double v) { c.mu = v; }, path);
+  res.path = path;
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+// Transition, first remedy: continuation in the core radius. With 30-degree steps a tip vortex
+// passing a following blade at a few core radii is under-resolved (a segment is ~0.5 R long
+// against a 0.05 R core) and Newton from the helix stalls; with the core doubled the induced
+// velocities are smoother and Newton converges, and the solution is then carried down to the
+// requested core in steps of core_radius / 5.
+inline Result relax_forward_core_continued(const Settings& s) {
+  check(s);
+  const auto t0 = std::chrono::steady_clock::now();
+  Settings c = s;
+  c.core_radius = 2.0 * s.core_radius;
+  std::vector<double> cores;
+  Result res = continuation(s, relax_forward(c), c.core_radius, s.core_radius, 0.2 * s.core_radius,
+                            [](Settings& t, double v) { t.core_radius = v; }, cores);
+  res.cores = cores;
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
 }
 
 // The axisymmetric solver at mu = 0 (hover and axial flight) for steady loading; for mu > 0 the
-// periodic one from the skewed helix, and when that fails, the continuation from hover.
+// periodic one from the skewed helix; when that fails (transition), the continuation in the core
+// radius, and when that fails too, the continuation in mu from hover. A result that has not
+// converged keeps the history of the last attempt.
 inline Result relax(const Settings& s) {
   if (s.mu == 0.0) return steady_loading(s) ? relax_hover(s) : relax_forward(s);
   Result direct = relax_forward(s);
   if (direct.converged) return direct;
-  Result cont = relax_forward_continued(s);
-  cont.interactions += direct.interactions, cont.seconds += direct.seconds;
-  return cont;
+  long count = direct.interactions;
+  double seconds = direct.seconds;
+  Result core = relax_forward_core_continued(s);
+  count += core.interactions, seconds += core.seconds;
+  if (!core.converged) {
+    Result cont = relax_forward_continued(s);
+    cont.cores = core.cores;
+    count += cont.interactions, seconds += cont.seconds;
+    core = std::move(cont);
+  }
+  core.interactions = count, core.seconds = seconds;
+  return core;
 }
 
 // Filaments of the converged wake with blade 0 at azimuth step i (hover: any i, rotated).

@@ -357,6 +357,29 @@ TEST_CASE("free_wake: hover with linear (Gamma ~ r) loading against uniform load
   CHECK(std::abs(zl - zL) < std::abs(zu - zL));
 }
 
+// Transition remedy (continuation in the core radius, used by relax where Newton from the
+// helix stalls: mu = 0.08 and 0.1 with 1.5 free turns, docs/validation/free_wake.md): on a
+// case where Newton from the helix also converges (mu = 0.1, 12 steps, 1 free turn), the
+// continuation from the doubled core down to the requested one lands on the same periodic
+// wake (tolerance 1e-8 R: both residuals are below 1e-10 R and the Newton matrix is well
+// conditioned there), through the core radii 0.1, 0.09, ..., 0.05.
+TEST_CASE("free_wake: transition, the core-radius continuation finds the periodic wake Newton finds directly") {
+  auto s = coarse_forward(0.1);
+  s.free_turns = 1.0, s.far_turns = 2.0;
+  const auto direct = rk::free_wake::relax_forward(s);
+  const auto core = rk::free_wake::relax_forward_core_continued(s);
+  REQUIRE(direct.converged);
+  REQUIRE(core.converged);
+  CHECK(core.cores.front() == Approx(0.1));
+  CHECK(core.cores.back() == s.core_radius);
+  CHECK(core.cores.size() == 6);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < direct.tip.size(); ++i)
+    for (std::size_t k = 0; k < direct.tip[i].size(); ++k) worst = std::max(worst, (direct.tip[i][k] - core.tip[i][k]).norm());
+  INFO("largest marker distance " << worst << " R");
+  CHECK(worst < 1e-8);
+}
+
 // Non-convergence is a SolverError naming the condition and where the residual is largest.
 TEST_CASE("free_wake inflow model: non-convergence names the condition and the worst marker") {
   rk::inflow_test::Library lib(ROTORKIT_PLUGIN_FILE);
