@@ -179,3 +179,34 @@ TEST_CASE("a solver failure after results were written keeps them, with run.json
   std::string json((std::istreambuf_iterator<char>(j)), {});
   CHECK_THAT(json, Catch::Contains("\"status\": \"failed\"") && Catch::Contains("no mass"));
 }
+
+TEST_CASE("bad input: [[controls]] name the control, the drive and what was expected") {
+  auto control = [](const std::string& body) { return base_model() + "[[controls]]\nname = \"c\"\n" + body; };
+  expect_failure(control("drives = [\"sl.k\"]\n"), 2,
+                 {"bad.toml:9:", "control 'c': drive 'sl.k': no element or constraint is named 'sl'", "did you mean 's1'?"});
+  expect_failure(control("drives = [\"s1.nodes\"]\n"), 2, {"bad.toml:9:", "element 's1' (spring) has no real parameter 'nodes'"});
+  expect_failure(control("drives = [\"s1.direction\"]\n"), 2, {"bad.toml:9:", "'direction' of element 's1' (spring) is a list"});
+  expect_failure(control("drives = [\"s1.k\"]\ngains = [1.0, 2.0]\n"), 2, {"bad.toml:9:", "'gains' has 2 entries for 1 drives"});
+  expect_failure(control("value = -200.0\ndrives = [\"s1.k\"]\n"), 2,
+                 {"bad.toml:9:1: control 'c' = -200 drives 'k' of element 's1' (spring) out of its range", "expected >= 0.0"});
+  expect_failure(control("drives = [\"s1.k\"]\n[[controls]]\nname = \"c\"\ndrives = [\"s1.k\"]\n"), 2,
+                 {"bad.toml:12:", "control name 'c' is already used at", "bad.toml:9:1"});
+}
+
+TEST_CASE("export writes [[controls]] with the written (zero-control) parameters, so the export runs the same") {
+  Folder f("rotorkit-cli");
+  auto model = f.write("m.toml", base_model() + "[[elements]]\ntype = \"applied_load\"\nname = \"push\"\nnode = \"a\"\nforce = [10.0, 0.0, 0.0]\n"
+                                                "[[controls]]\nname = \"pull\"\nunit = \"N\"\nvalue = 5.0\ndrives = [\"push.force[0]\"]\n"
+                                                "gains = [2.0]\n[[analyses]]\ntype = \"static\"\n");
+  REQUIRE(cli(fmt::format("-q run {} -o {}", model.string(), (f.path / "out").string())).code == 0);
+  REQUIRE(cli(fmt::format("export {} -o {}", model.string(), (f.path / "resolved.toml").string())).code == 0);
+  std::ifstream x(f.path / "resolved.toml");
+  const std::string resolved((std::istreambuf_iterator<char>(x)), {});
+  CHECK_THAT(resolved, Catch::Contains("force = [10.0, 0.0, 0.0]") && Catch::Contains("[[controls]]") &&
+                           Catch::Contains("drives = [\"push.force[0]\"]"));
+  REQUIRE(cli(fmt::format("-q run {} -o {}", (f.path / "resolved.toml").string(), (f.path / "out2").string())).code == 0);
+  std::ifstream a(f.path / "out" / "scalar_displacements.csv"), b(f.path / "out2" / "scalar_displacements.csv");
+  const std::string first((std::istreambuf_iterator<char>(a)), {});
+  CHECK_THAT(first, Catch::Contains("a,0.2"));  // (10 + 2 x 5) N on k = 100 N/m
+  CHECK(first == std::string((std::istreambuf_iterator<char>(b)), {}));
+}

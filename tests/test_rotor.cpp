@@ -211,7 +211,7 @@ TEST_CASE("a rotor-speed sweep writes per-rev fan plots, and a bad sweep paramet
   CHECK(t.number(0, "param") == 0.0);
   CHECK(t.number(t.rows.size() - 1, "param") == 20.0);
   CHECK_THROWS_WITH(s.run(rotor(2, "ccw") + "[sweep]\nparameter = \"rotr.omega\"\nvalues = [1.0]\n", "badsweep"),
-                    Catch::Contains("badsweep.toml:") && Catch::Contains("no subsystem, element, constraint or analysis is named 'rotr'"));
+                    Catch::Contains("badsweep.toml:") && Catch::Contains("no subsystem, element, constraint, analysis or control is named 'rotr'"));
   CHECK_FALSE(std::filesystem::exists(s.folder() / "badsweep_out"));
 }
 

@@ -3,6 +3,9 @@
 #include <fstream>
 #include <cmath>
 #include <functional>
+#include <limits>
+#include <map>
+#include <optional>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -74,6 +77,11 @@ const ParamList& global_frame_spec() {
 
 namespace {
 
+// A drive names an instance as written: a blade primitive's instance drives all its copies.
+bool drives_instance(const ControlDrive& d, const InstanceInput& in) {
+  return in.name == d.instance || (in.blade >= 0 && in.name == fmt::format("{}_b{}", d.instance, in.blade + 1));
+}
+
 class Reader {
  public:
   Reader(std::string file, fs::path folder, Registry& registry, PluginLoader& loader)
@@ -89,7 +97,7 @@ class Reader {
     }
     ModelInput m;
     m.input_hash = fnv1a64_hex(text);
-    check_keys(root, {"title", "plugins", "global_frame", "nodes", "elements", "constraints", "subsystems", "analyses", "sweep"}, "the model");
+    check_keys(root, {"title", "plugins", "global_frame", "nodes", "elements", "constraints", "subsystems", "analyses", "sweep", "controls"}, "the model");
     if (auto g = root["global_frame"]) {
       const auto* t = g.as_table();
       if (!t) fail(*g.node(), "'global_frame' must be a table ([global_frame])");
@@ -122,6 +130,9 @@ class Reader {
     }
     expand_rotors(m);
     check_references(m);
+    if (auto c = root["controls"])
+      for_each_table(*c.node(), "controls", [&](const toml::table& t, int) { m.controls.push_back(read_control(t, m)); });
+    check_controls(m);
     read_aero_model(root, m, registry_, file_);
     if (m.sweep) {
       const std::string head = m.sweep->parameter.substr(0, m.sweep->parameter.find('.'));
@@ -177,7 +188,7 @@ class Reader {
     const std::string name = o.parameter.substr(0, dot), key = o.parameter.substr(dot + 1);
     toml::table* target = nullptr;
     std::function<void(toml::table&)> search = [&](toml::table& t) {
-      for (const char* list : {"subsystems", "primitives", "elements", "constraints", "analyses"}) {
+      for (const char* list : {"subsystems", "primitives", "elements", "constraints", "analyses", "controls"}) {
         auto* arr = t[list].as_array();
         if (!arr) continue;
         for (auto& item : *arr)
@@ -189,12 +200,91 @@ class Reader {
     };
     search(root);
     if (!target)
-      throw Error(fmt::format("{}: sweep parameter '{}': no subsystem, element, constraint or analysis is named '{}'", at.str(), o.parameter, name));
+      throw Error(fmt::format("{}: sweep parameter '{}': no subsystem, element, constraint, analysis or control is named '{}'", at.str(),
+                              o.parameter, name));
     const double v = o.value;
     if ((*target)[key].is_integer() && v == std::floor(v))
       target->insert_or_assign(key, static_cast<int64_t>(v));
     else
       target->insert_or_assign(key, v);
+  }
+
+  // [[controls]]: name, unit, value, drives = ["instance.key" or "instance.key[i]", ...], gains.
+  ControlInput read_control(const toml::table& t, const ModelInput& m) const {
+    static const ParamList spec = {
+        text("name", "name of the control (e.g. \"collective\"), as analyses and sweeps refer to it"),
+        text("unit", "unit of the control's value (e.g. \"rad\", \"deg\", \"1\")").def(std::string("1")),
+        real("value", "the control's unit", "the control's value (e.g. the trim setting)").def(0.0),
+        texts("drives", "parameters the control drives: \"<element or constraint>.<key>\" or \"<name>.<key>[i]\" (element i, from 0, "
+                        "of a list); each becomes its written value + gain x value").size(1, std::numeric_limits<std::size_t>::max()),
+        reals("gains", "driven parameter's unit per control unit", "gain of each drive (default 1 for all)").def(std::vector<double>{}),
+    };
+    const Params p = read_params(t, spec, {}, "a [[controls]] table");
+    ControlInput c{p.text("name"), p.text("unit"), p.real("value"), {}, where(t)};
+    for (const auto& other : m.controls)
+      if (other.name == c.name) fail(t, fmt::format("control name '{}' is already used at {}", c.name, other.where.str()));
+    const auto& gains = p.reals("gains");
+    const auto& drives = p.texts("drives");
+    if (!gains.empty() && gains.size() != drives.size())
+      fail(t, fmt::format("control '{}': 'gains' has {} entries for {} drives (give one per drive, or none for all 1)", c.name, gains.size(),
+                          drives.size()));
+    std::vector<const InstanceInput*> instances = m.all_elements();
+    for (const auto* k : m.all_constraints()) instances.push_back(k);
+    for (std::size_t i = 0; i < drives.size(); ++i) {
+      const std::string& text = drives[i];
+      const std::string usage = "expected \"<element or constraint>.<key>\" or \"<name>.<key>[i]\"";
+      ControlDrive d;
+      d.gain = gains.empty() ? 1.0 : gains[i];
+      const auto dot = text.find('.');
+      if (dot == std::string::npos || dot == 0 || dot + 1 == text.size())
+        fail(t, fmt::format("control '{}': drive '{}': {}", c.name, text, usage));
+      d.instance = text.substr(0, dot), d.key = text.substr(dot + 1);
+      if (const auto open = d.key.find('['); open != std::string::npos) {
+        const std::string index = d.key.substr(open + 1, d.key.size() - open - 2);
+        if (d.key.back() != ']' || index.empty() || index.find_first_not_of("0123456789") != std::string::npos)
+          fail(t, fmt::format("control '{}': drive '{}': {}", c.name, text, usage));
+        d.index = std::stoi(index), d.key = d.key.substr(0, open);
+      }
+      const InstanceInput* target = nullptr;
+      std::vector<std::string> names;
+      for (const auto* in : instances) {
+        names.push_back(in->name);
+        if (!drives_instance(d, *in)) continue;
+        if (target && target->interface != in->interface)
+          fail(t, fmt::format("control '{}': drive '{}': both an element and a constraint are named '{}'", c.name, text, d.instance));
+        target = in;
+      }
+      if (!target) {
+        const std::string near = closest_match(d.instance, names);
+        fail(t, fmt::format("control '{}': drive '{}': no element or constraint is named '{}'{}", c.name, text, d.instance,
+                            near.empty() ? "" : fmt::format("; did you mean '{}'?", near)));
+      }
+      const ParamSpec* s = nullptr;
+      std::vector<std::string> keys;
+      for (const auto& x : registry_.find(target->interface, target->type).decl.params) {
+        if (x.type == ParamType::real || x.type == ParamType::reals) keys.push_back(x.name);
+        if (x.name == d.key) s = &x;
+      }
+      if (!s || (s->type != ParamType::real && s->type != ParamType::reals)) {
+        const std::string near = closest_match(d.key, keys);
+        fail(t, fmt::format("control '{}': drive '{}': {} has no real parameter '{}'{}", c.name, text, target->describe(), d.key,
+                            near.empty() ? "" : fmt::format("; did you mean '{}'?", near)));
+      }
+      if ((s->type == ParamType::reals) != (d.index >= 0))
+        fail(t, fmt::format("control '{}': drive '{}': '{}' of {} is {}", c.name, text, d.key, target->describe(),
+                            s->type == ParamType::reals ? "a list: name one element, e.g. '" + text + "[0]'" : "a single number: drop the index"));
+      if (d.index >= 0 && static_cast<std::size_t>(d.index) >= target->params.reals(d.key).size())
+        fail(t, fmt::format("control '{}': drive '{}': '{}' of {} has {} entries (indices from 0)", c.name, text, d.key, target->describe(),
+                            target->params.reals(d.key).size()));
+      c.drives.push_back(d);
+    }
+    return c;
+  }
+
+  // Every driven parameter in its range at the controls' values (checked once all are read).
+  void check_controls(const ModelInput& m) const {
+    for (const auto* in : m.all_elements()) controlled_params(m, registry_, *in);
+    for (const auto* in : m.all_constraints()) controlled_params(m, registry_, *in);
   }
 
  private:
@@ -486,6 +576,37 @@ ModelInput read_model(const fs::path& file, Registry& registry, PluginLoader& lo
   return m;
 }
 
+std::string ControlDrive::text() const {
+  return index < 0 ? instance + "." + key : fmt::format("{}.{}[{}]", instance, key, index);
+}
+
+Params controlled_params(const ModelInput& m, const Registry& registry, const InstanceInput& in, const std::vector<double>* values) {
+  std::optional<std::map<std::string, ParamValue>> changed;
+  std::map<std::string, std::string> by;  // driven key -> the control that last set it (for messages)
+  for (std::size_t c = 0; c < m.controls.size(); ++c) {
+    const ControlInput& control = m.controls[c];
+    const double u = values ? (*values)[c] : control.value;
+    for (const auto& d : control.drives) {
+      if (!drives_instance(d, in)) continue;
+      if (!changed) changed = in.params.values();
+      ParamValue& v = changed->at(d.key);
+      if (d.index < 0)
+        std::get<double>(v) += d.gain * u;
+      else
+        std::get<std::vector<double>>(v).at(static_cast<std::size_t>(d.index)) += d.gain * u;
+      by[d.key] = fmt::format("{}: control '{}' = {}{}", control.where.str(), control.name, u, control.unit == "1" ? "" : " " + control.unit);
+    }
+  }
+  if (!changed) return in.params;
+  for (const auto& s : registry.find(in.interface, in.type).decl.params)
+    if (auto it = by.find(s.name); it != by.end())
+      if (const std::string why = s.violation(changed->at(s.name)); !why.empty())
+        throw Error(fmt::format("{} drives '{}' of {} out of its range: {}", it->second, s.name, in.describe(), why));
+  std::map<std::string, bool> given;
+  for (const auto& [k, v] : in.params.values()) given[k] = in.params.given(k);
+  return Params(std::move(*changed), std::move(given));
+}
+
 namespace {
 
 void write_instance(std::ostringstream& out, const std::string& table, const InstanceInput& in) {
@@ -527,6 +648,13 @@ std::string export_model(const ModelInput& m) {
         << " }\n";
   write_group(out, m.vehicle, "");
   for (const auto& a : m.analyses) write_instance(out, "analyses", a);
+  for (const auto& c : m.controls) {
+    std::vector<std::string> drives;
+    std::vector<double> gains;
+    for (const auto& d : c.drives) drives.push_back(d.text()), gains.push_back(d.gain);
+    out << "\n[[controls]]\nname = " << to_toml(c.name) << "\nunit = " << to_toml(c.unit) << "\nvalue = " << to_toml(c.value)
+        << "\ndrives = " << to_toml(drives) << "\ngains = " << to_toml(gains) << "\n";
+  }
   if (m.sweep) out << "\n[sweep]\nparameter = " << to_toml(m.sweep->parameter) << "\nvalues = " << to_toml(m.sweep->values) << "\n";
   return out.str();
 }

@@ -65,11 +65,11 @@ class ModelBuildContext final : public BuildContext {
 
 // Build one instance through its factory; every failure is reported with where it was declared.
 template <class I>
-std::unique_ptr<I> build(const Registry& registry, const InstanceInput& in, ModelBuildContext& ctx) {
+std::unique_ptr<I> build(const Registry& registry, const InstanceInput& in, const Params& params, ModelBuildContext& ctx) {
   ctx.set_instance(in);
   const ModelInfo& info = registry.find(in.interface, in.type);
   try {
-    return registry.create<I>(in.type, in.params, ctx);
+    return registry.create<I>(in.type, params, ctx);
   } catch (const Error& e) {
     throw Error(fmt::format("{}: {}: {}", in.where.str(), in.describe(), e.what()), e.code());
   } catch (const std::exception& e) {
@@ -83,7 +83,15 @@ std::unique_ptr<I> build(const Registry& registry, const InstanceInput& in, Mode
 
 AssembledModel::~AssembledModel() = default;
 
-AssembledModel::AssembledModel(const ModelInput& input, const Registry& registry) : input_(input) {
+AssembledModel::AssembledModel(const ModelInput& input, const Registry& registry, const std::vector<double>* control_values)
+    : input_(input), registry_(registry) {
+  for (const auto& c : input.controls) control_values_.push_back(c.value);
+  if (control_values) {
+    if (control_values->size() != control_values_.size())
+      throw Error(fmt::format("internal: {} control values for {} controls", control_values->size(), control_values_.size()),
+                  ExitCode::internal_error);
+    control_values_ = *control_values;
+  }
   frames_.push_back({"global", nullptr, &input.global_frame});
   for (const auto& r : input.rotors) frames_.push_back({r.name, &r, &input.global_frame});
   auto frame_index = [&](const std::string& name) {
@@ -117,7 +125,7 @@ AssembledModel::AssembledModel(const ModelInput& input, const Registry& registry
     ElementInstance inst;
     inst.input = e;
     inst.frame = frame_index(e->frame);
-    inst.element = build<Element>(registry, *e, ctx);
+    inst.element = build<Element>(registry, *e, controlled_params(input, registry, *e, &control_values_), ctx);
     bool rotate = false;
     for (const auto& name : inst.element->node_names()) {
       auto it = node_index.find(name);
@@ -152,7 +160,7 @@ AssembledModel::AssembledModel(const ModelInput& input, const Registry& registry
   // DOF axes differ (a blade's root tied to the hub) back to the nodes' own axes.
   std::vector<std::pair<const InstanceInput*, std::vector<LinearConstraintEquation>>> eqs;
   for (const auto* c : input.all_constraints()) {
-    auto constraint = build<Constraint>(registry, *c, ctx);
+    auto constraint = build<Constraint>(registry, *c, controlled_params(input, registry, *c, &control_values_), ctx);
     std::vector<LinearConstraintEquation> list = constraint->equations();
     for (auto& eq : list) {
       LinearConstraintEquation out{{}, {}, eq.rhs};
@@ -178,7 +186,37 @@ AssembledModel::AssembledModel(const ModelInput& input, const Registry& registry
   aero_ = input.aero;
   link_aero_nodes(aero_, node_index);
   for (std::size_t i = 0; i < aero_.supercomponents.size(); ++i)
-    if (!input.aero_airloads[i].type.empty()) aero_.supercomponents[i].airloads_model = build<Airloads>(registry, input.aero_airloads[i], ctx);
+    if (!input.aero_airloads[i].type.empty()) aero_.supercomponents[i].airloads_model = build<Airloads>(registry, input.aero_airloads[i], input.aero_airloads[i].params, ctx);
+}
+
+std::vector<ControlInfo> AssembledModel::controls() const {
+  std::vector<ControlInfo> out;
+  for (std::size_t i = 0; i < input_.controls.size(); ++i) out.push_back({input_.controls[i].name, input_.controls[i].unit, control_values_[i]});
+  return out;
+}
+
+void AssembledModel::residual_at_controls(const SystemState& s, const Eigen::VectorXd& u, Eigen::VectorXd& R) const {
+  if (u.size() != static_cast<Eigen::Index>(control_values_.size()))
+    throw Error(fmt::format("{} control values given for the model's {} controls", u.size(), control_values_.size()));
+  const std::vector<double> values(u.data(), u.data() + u.size());
+  if (values == control_values_) return residual(s, R);
+  const AssembledModel* at = nullptr;
+  {
+    std::lock_guard lock(at_controls_mutex_);
+    auto it = at_controls_.find(values);
+    if (it == at_controls_.end()) {
+      if (at_controls_.size() >= 64) at_controls_.clear();
+      auto model = std::make_unique<AssembledModel>(input_, registry_, &values);
+      // Controls set parameters and prescribed values, never which DOFs are independent.
+      if (model->dof_labels() != labels_)
+        throw Error(fmt::format("the controls at other values change the model's independent DOFs ({} instead of {}); a control may set "
+                                "parameters and prescribed values, not which DOFs are free",
+                                model->size(), size()));
+      it = at_controls_.emplace(values, std::move(model)).first;
+    }
+    at = it->second.get();
+  }
+  at->residual(s, R);
 }
 
 FrameMotion AssembledModel::frame_motion(const std::string& frame, double t) const {

@@ -1,6 +1,7 @@
 // Linearised transient response: the system linearised about the current state (analytic
 // Jacobians), y' = A y + B f (rotorkit/modes.hpp), integrated in time for input histories
-// u_j(t) applied as generalised forces on chosen DOFs. Each step is exact for inputs linear
+// u_j(t) applied as generalised forces on chosen DOFs, or as deviations of the model's controls
+// (pilot controls, actuator commands: f = -G du, G = dR/du, rotorkit/controls.hpp). Each step is exact for inputs linear
 // over the step (first-order hold, discontinuities of step/doublet/pulse on step boundaries):
 //     y_{n+1} = e^{A h} y_n + G0 u_n^+ + G1 (u_{n+1}^- - u_n^+),
 // from the exponential of the block matrix [[A h, B h, 0], [0, 0, I], [0, 0, 0]] (Van Loan 1978).
@@ -18,8 +19,10 @@
 #pragma GCC diagnostic pop
 #endif
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <rotorkit/analysis.hpp>
+#include <rotorkit/controls.hpp>
 #include <rotorkit/modes.hpp>
 #include <rotorkit/plot.hpp>
 #include <rotorkit/plugin.hpp>
@@ -27,7 +30,8 @@
 namespace {
 
 struct Input {
-  int dof = 0;
+  int dof = 0;      // the DOF a generalised-force input loads (-1 for a control)
+  int control = -1; // the model control a control input moves
   std::string label, shape;
   double amplitude = 1.0, start = 0.0, duration = 1.0;
   int table_column = 0;
@@ -39,9 +43,10 @@ class LinearTransient final : public rk::Analysis {
     return {
         rk::real("time_step", "s", "fixed time step h").positive(),
         rk::real("duration", "s", "length of the response, from the time of the linearisation state").positive(),
-        rk::texts("inputs", "DOFs (node.dof labels) loaded by the input histories, one per input").def(std::vector<std::string>{}),
+        rk::texts("inputs", "what each input history drives: a DOF (node.dof label, a generalised force) or a model control (its name, "
+                            "a deviation from its value)").def(std::vector<std::string>{}),
         rk::texts("shapes", "shape of each input: step, doublet, pulse, ramp or table (one per input)").def(std::vector<std::string>{}),
-        rk::reals("amplitudes", "N or N m (the DOF's generalised force)", "amplitude A of each input (one per input; table: scale)")
+        rk::reals("amplitudes", "N or N m (a DOF's generalised force), or the control's unit", "amplitude A of each input (one per input; table: scale)")
             .def(std::vector<double>{}),
         rk::reals("start_times", "s", "start time t0 of each input, relative to the linearisation time (default 0)")
             .def(std::vector<double>{}),
@@ -55,6 +60,7 @@ class LinearTransient final : public rk::Analysis {
                    "between rows, "
                    "constant beyond; the force is amplitude x g")
             .def(rk::RealMatrix{}),
+        rk::real("control_step", "the control's unit", "central-difference step of a control input's dR/du").positive().def(1e-6),
         rk::texts("outputs", "DOFs written to the time history (node.dof labels; default all)").def(std::vector<std::string>{}),
         rk::flag("rates", "also write the DOFs' rates (DOFs with mass and first-order states)").def(false),
         rk::flag("plots", "write one SVG time history per output DOF").def(false),
@@ -105,8 +111,15 @@ class LinearTransient final : public rk::Analysis {
     sys.jacobians(s0, R, J);
     const auto ss = rk::linear::state_space(Eigen::MatrixXd(J.K), Eigen::MatrixXd(J.C), Eigen::MatrixXd(J.M), labels);
     const int nx = ss.size(), ni = static_cast<int>(inputs.size());
-    Eigen::MatrixXd Bu(nx, ni);
-    for (int j = 0; j < ni; ++j) Bu.col(j) = ss.B.col(inputs[j].dof);
+    Eigen::MatrixXd Bu(nx, ni), G;
+    for (int j = 0; j < ni; ++j) {
+      if (inputs[j].control < 0) {
+        Bu.col(j) = ss.B.col(inputs[j].dof);
+        continue;
+      }
+      if (G.size() == 0) G = rk::linear::control_jacobian(sys, s0, 0.0, p_.real("control_step"));
+      Bu.col(j) = -ss.B * G.col(inputs[j].control);
+    }
     const double h = p_.real("time_step");
     const long steps = std::lround(p_.real("duration") / h);
     if (steps < 1) throw rk::Error("duration is shorter than one time step");
@@ -177,21 +190,34 @@ class LinearTransient final : public rk::Analysis {
       for (int i = 0; i < sys.size(); ++i) out.push_back(i);
     for (const auto& n : names) {
       auto it = std::find(sys.dof_labels().begin(), sys.dof_labels().end(), n);
-      if (it == sys.dof_labels().end())
-        throw rk::Error(fmt::format("{}: '{}' is not a free DOF (give node.dof labels of unconstrained DOFs, e.g. '{}')", key, n,
-                                    sys.dof_labels().empty() ? std::string("a.q") : sys.dof_labels().front()));
+      if (it == sys.dof_labels().end()) {
+        const auto controls = rk::linear::control_names(sys);
+        const std::string or_control = std::string(key) != "inputs" ? ""
+                                       : controls.empty()           ? "; the model has no [[controls]]"
+                                                                    : fmt::format(", or a control: {}", fmt::join(controls, ", "));
+        throw rk::Error(fmt::format("{}: '{}' is not a free DOF (give node.dof labels of unconstrained DOFs, e.g. '{}'{})", key, n,
+                                    sys.dof_labels().empty() ? std::string("a.q") : sys.dof_labels().front(), or_control));
+      }
       out.push_back(static_cast<int>(it - sys.dof_labels().begin()));
     }
     return out;
   }
 
   std::vector<Input> make_inputs(const rk::System& sys) const {
-    const auto dofs = dofs_of(sys, p_.texts("inputs"), "inputs", false);
+    const auto controls = rk::linear::control_names(sys);
+    std::vector<std::string> forces;  // the inputs that are not controls: DOF labels
+    for (const auto& name : p_.texts("inputs"))
+      if (std::find(controls.begin(), controls.end(), name) == controls.end()) forces.push_back(name);
+    const auto dofs = dofs_of(sys, forces, "inputs", false);
     std::vector<Input> out;
     int table_col = 0;
-    for (std::size_t j = 0; j < dofs.size(); ++j) {
+    for (std::size_t j = 0, f = 0; j < p_.texts("inputs").size(); ++j) {
       Input in;
-      in.dof = dofs[j];
+      const auto c = std::find(controls.begin(), controls.end(), p_.texts("inputs")[j]);
+      if (c != controls.end())
+        in.dof = -1, in.control = static_cast<int>(c - controls.begin());
+      else
+        in.dof = dofs[f++];
       in.label = p_.texts("inputs")[j];
       in.shape = p_.texts("shapes")[j];
       in.amplitude = p_.reals("amplitudes")[j];

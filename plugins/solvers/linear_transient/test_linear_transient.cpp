@@ -98,3 +98,65 @@ TEST_CASE("linear_transient rejects inconsistent inputs with one sentence") {
   REQUIRE_THROWS_WITH(s.run(oscillator("inputs = [\"y.q\"]\nshapes = [\"step\"]\namplitudes = [1.0]\n")),
                       Catch::Contains("not a free DOF"));
 }
+
+TEST_CASE("a control input (a prescribed actuator displacement) gives the closed-form base-excitation response") {
+  // The spring k runs from x to an actuator node whose displacement u the control `command`
+  // prescribes: m x'' + c x' + k x = k u. A step of u by A is a force step k A; a doublet of the
+  // force on x.q beside it superposes.
+  rk::testing::Session s;
+  const double A = 0.02, F = 3.0;
+  auto out = s.run(fmt::format(R"(
+[[nodes]]
+name = "act"
+kind = "scalar"
+[[nodes]]
+name = "x"
+kind = "scalar"
+[[constraints]]
+type = "fix"
+name = "actuator"
+node = "act"
+values = [0.0]
+[[elements]]
+type = "rigid_body_mass"
+node = "x"
+mass = {}
+[[elements]]
+type = "damper"
+nodes = ["x"]
+c = {}
+[[elements]]
+type = "spring"
+nodes = ["act", "x"]
+k = {}
+[[controls]]
+name = "command"
+unit = "m"
+drives = ["actuator.values[0]"]
+[[analyses]]
+type = "linear_transient"
+time_step = 0.01
+duration = 3.0
+inputs = ["command", "x.q"]
+shapes = ["step", "doublet"]
+amplitudes = [{}, {}]
+start_times = [0.1, 0.5]
+durations = [1.0, 0.4]
+)",
+                               m, c, k, A, F));
+  auto h = read_csv(out / "linear_time_history.csv");
+  double worst = 0.0;
+  for (std::size_t r = 0; r < h.rows.size(); ++r) {
+    const double t = h.number(r, "time"), td = t - 0.5;
+    const double exact =
+        k * A * step_response(t - 0.1) + F * (step_response(td) - 2 * step_response(td - 0.2) + step_response(td - 0.4));
+    worst = std::max(worst, std::abs(h.number(r, "x.q") - exact));
+  }
+  // Exact discretisation, and dR/du = -k by central differences of a residual linear in u
+  // (round-off eps k |u| / h): the error stays at round-off of the response scale A ~ 0.02.
+  CHECK(worst < 1e-12);
+  WARN("control step + force doublet: worst error vs closed form " << worst);
+  CHECK(h.number(50, "input1.command") == A);
+  REQUIRE_THROWS_WITH(s.run(oscillator("inputs = [\"collective\"]\nshapes = [\"step\"]\namplitudes = [1.0]\n")),
+                      Catch::Contains("not a free DOF") && Catch::Contains("the model has no [[controls]]"));
+}

@@ -13,12 +13,16 @@
 // itself; its states are written to periodic_base.csv). Written: K, C, M at
 // every step (long table with the azimuth psi_k = 2 pi k / steps), their average over the period
 // (the constant-coefficient approximation) and how far each matrix departs from its average.
+// The model's controls are inputs: G = dR/du (Ru) by central differences in each control (the
+// model rebuilt at u +- h, rotorkit/controls.hpp), and B_u = -B G of y' = A y + B f + B_u du.
 #include <fmt/format.h>
 
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <optional>
 #include <rotorkit/analysis.hpp>
+#include <rotorkit/controls.hpp>
 #include <rotorkit/modes.hpp>
 #include <rotorkit/plugin.hpp>
 
@@ -47,6 +51,9 @@ class Linearize final : public rk::Analysis {
     return {
         rk::real("relative_step", "1", "finite-difference step per DOF, relative to the DOF's current value").non_negative().def(1e-6),
         rk::real("absolute_step", "m or rad (the DOF's unit)", "finite-difference step added to the relative one (what a DOF at zero gets)")
+            .positive()
+            .def(1e-6),
+        rk::real("control_step", "the control's unit", "finite-difference step of each control, added to relative_step |u|")
             .positive()
             .def(1e-6),
         rk::flag("check", "compare the central differences with the elements' analytic Jacobians and report the worst entry").def(false),
@@ -120,25 +127,50 @@ class Linearize final : public rk::Analysis {
     rk::linear::write_matrix(ctx.output(), pre + "K", W.K, fmt, labels, "dR/dq " + where);
     rk::linear::write_matrix(ctx.output(), pre + "C", W.C, fmt, labels, "dR/dq' " + where);
     rk::linear::write_matrix(ctx.output(), pre + "M", W.M, fmt, labels, "dR/dq'' " + where);
+    const bool controlled = !sys.controls().empty();
+    Eigen::MatrixXd G;
+    if (controlled) {
+      G = rk::linear::control_jacobian(sys, s, p_.real("relative_step"), p_.real("control_step"));
+      rk::linear::write_matrix(ctx.output(), pre + "Ru", G, fmt, rk::linear::control_names(sys), "dR/du (rows: DOFs, columns: controls) " + where);
+      write_controls(ctx);
+    }
     rk::Table dofs{pre + "linear_dofs", {"index", "label"}, {}};
     for (int i = 0; i < sys.size(); ++i) dofs.add({static_cast<long>(i + 1), labels[i]});
     ctx.output().write_table(dofs);
-    if (p_.flag("state_space")) {
-      const auto ss = rk::linear::state_space(W.K, W.C, W.M, labels);
-      std::vector<std::string> state_labels;
-      rk::Table states{pre + "linear_states", {"index", "label"}, {}};
-      for (int k = 0; k < ss.size(); ++k) {
-        state_labels.push_back(ss.label(labels, k));
-        states.add({static_cast<long>(k + 1), state_labels.back()});
-      }
-      rk::linear::write_matrix(ctx.output(), pre + "A", ss.A, fmt, state_labels, "y' = A y + B f " + where);
-      rk::linear::write_matrix(ctx.output(), pre + "B", ss.B, fmt, state_labels, "y' = A y + B f " + where);
-      ctx.output().write_table(states);
-    }
-    ctx.progress(fmt::format("linearize: {} DOFs {}", sys.size(), where));
+    if (p_.flag("state_space")) write_state_space(ctx, W, controlled ? &G : nullptr, "", where);
+    ctx.progress(fmt::format("linearize: {} DOFs{} {}", sys.size(), controlled ? fmt::format(", {} controls", G.cols()) : "", where));
   }
 
  private:
+  // A, B (and B_u = -B G with controls) with linear_states.csv.
+  void write_state_space(rk::AnalysisContext& ctx, const rk::linear::DenseJacobians& W, const Eigen::MatrixXd* G, const std::string& suffix,
+                         const std::string& where) const {
+    const auto& labels = ctx.system().dof_labels();
+    const std::string pre = p_.text("prefix"), fmt = p_.text("format");
+    const auto ss = rk::linear::state_space(W.K, W.C, W.M, labels);
+    std::vector<std::string> state_labels;
+    rk::Table states{pre + "linear_states", {"index", "label"}, {}};
+    for (int k = 0; k < ss.size(); ++k) {
+      state_labels.push_back(ss.label(labels, k));
+      states.add({static_cast<long>(k + 1), state_labels.back()});
+    }
+    rk::linear::write_matrix(ctx.output(), pre + "A" + suffix, ss.A, fmt, state_labels, "y' = A y + B f " + where);
+    rk::linear::write_matrix(ctx.output(), pre + "B" + suffix, ss.B, fmt, state_labels, "y' = A y + B f " + where);
+    if (G) {
+      const Eigen::MatrixXd Bu = -ss.B * *G;
+      rk::linear::write_matrix(ctx.output(), pre + "Bu" + suffix, Bu, fmt, rk::linear::control_names(ctx.system()),
+                               "y' = A y + B f + Bu du (rows: states, columns: controls) " + where);
+    }
+    ctx.output().write_table(states);
+  }
+
+  void write_controls(rk::AnalysisContext& ctx) const {
+    rk::Table t{p_.text("prefix") + "linear_controls", {"index", "name", "unit", "value"}, {}};
+    long k = 0;
+    for (const auto& c : ctx.system().controls()) t.add({++k, c.name, c.unit, c.value});
+    ctx.output().write_table(t);
+  }
+
   // K, C, M at t_k = t0 + k T / N about the held state; the long table, the averages, the
   // departures from the average.
   void along_period(rk::AnalysisContext& ctx, rk::SystemState s) const {
@@ -150,6 +182,8 @@ class Linearize final : public rk::Analysis {
     const bool analytic = p_.text("jacobians") == "analytic";
     const int n = sys.size();
     std::vector<rk::linear::DenseJacobians> J;
+    std::vector<Eigen::MatrixXd> G;  // dR/du at each step (models with controls)
+    const bool controlled = !sys.controls().empty();
     std::vector<double> times;
     // base = integrated: the base solution y = [q; rates of the DOFs with mass] is integrated by
     // RK4 from the pipeline state (floquet's base-solution integration, rk::linear::Linearised);
@@ -184,6 +218,7 @@ class Linearize final : public rk::Analysis {
         sys.residual(s, R);
         J.push_back(rk::linear::numerical_jacobians(sys, s, rel, abs));
       }
+      if (controlled) G.push_back(rk::linear::control_jacobian(sys, s, rel, p_.real("control_step")));
       // The held state must solve the equations at every t_k (else the base is not this state).
       auto norm = [](const Eigen::MatrixXd& X) { return X.size() ? X.cwiseAbs().rowwise().sum().maxCoeff() : 0.0; };
       auto vnorm = [](const Eigen::VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; };
@@ -230,48 +265,48 @@ class Linearize final : public rk::Analysis {
     rk::Table var{pre + "periodic_summary",
                   {"matrix", "steps", "period_s", "max_norm_of_average", "max_departure_from_average", "relative_variation"},
                   {}};
-    const std::pair<const char*, Eigen::MatrixXd rk::linear::DenseJacobians::*> which[3] = {
-        {"K", &rk::linear::DenseJacobians::K}, {"C", &rk::linear::DenseJacobians::C}, {"M", &rk::linear::DenseJacobians::M}};
-    for (const auto& [name, member] : which) {
+    const auto controls = rk::linear::control_names(sys);
+    Eigen::MatrixXd G_avg = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(controls.size()));
+    for (const auto& g : G) G_avg += g / static_cast<double>(N);
+    // One matrix X(t_k): its entries that are non-zero at some step, at every step, and how far it
+    // departs from its average.
+    auto record = [&](const std::string& name, const std::function<const Eigen::MatrixXd&(long)>& X, const Eigen::MatrixXd& average,
+                      const std::vector<std::string>& columns) {
       std::vector<std::pair<int, int>> entries;
-      for (int j = 0; j < n; ++j)
+      for (int j = 0; j < average.cols(); ++j)
         for (int i = 0; i < n; ++i)
-          for (const auto& x : J)
-            if ((x.*member)(i, j) != 0.0) {
+          for (long k = 0; k < N; ++k)
+            if (X(k)(i, j) != 0.0) {
               entries.emplace_back(i, j);
               break;
             }
       double dep = 0.0;
-      const double amax = n ? (avg.*member).cwiseAbs().maxCoeff() : 0.0;
+      const double amax = average.size() ? average.cwiseAbs().maxCoeff() : 0.0;
       for (long k = 0; k < N; ++k) {
-        const Eigen::MatrixXd& X = J[k].*member;
-        if (n) dep = std::max(dep, (X - avg.*member).cwiseAbs().maxCoeff());
+        if (average.size()) dep = std::max(dep, (X(k) - average).cwiseAbs().maxCoeff());
         for (const auto& [i, j] : entries)
-          t.add({k, times[k], 360.0 * static_cast<double>(k) / static_cast<double>(N), std::string(name), labels[i], labels[j], X(i, j)});
+          t.add({k, times[k], 360.0 * static_cast<double>(k) / static_cast<double>(N), name, labels[i], columns[j], X(k)(i, j)});
       }
-      var.add({std::string(name), N, period_, amax, dep, amax > 0 ? dep / amax : (dep > 0 ? 1.0 : 0.0)});
-    }
+      var.add({name, N, period_, amax, dep, amax > 0 ? dep / amax : (dep > 0 ? 1.0 : 0.0)});
+    };
+    record("K", [&](long k) -> const Eigen::MatrixXd& { return J[k].K; }, avg.K, labels);
+    record("C", [&](long k) -> const Eigen::MatrixXd& { return J[k].C; }, avg.C, labels);
+    record("M", [&](long k) -> const Eigen::MatrixXd& { return J[k].M; }, avg.M, labels);
+    if (controlled) record("Ru", [&](long k) -> const Eigen::MatrixXd& { return G[k]; }, G_avg, controls);
     ctx.output().write_table(t);
     ctx.output().write_table(var);
     const std::string where = fmt::format("averaged over {} steps of the period {} s from t = {} s", N, period_, t0);
     rk::linear::write_matrix(ctx.output(), pre + "K_average", avg.K, fmt, labels, "dR/dq " + where);
     rk::linear::write_matrix(ctx.output(), pre + "C_average", avg.C, fmt, labels, "dR/dq' " + where);
     rk::linear::write_matrix(ctx.output(), pre + "M_average", avg.M, fmt, labels, "dR/dq'' " + where);
+    if (controlled) {
+      rk::linear::write_matrix(ctx.output(), pre + "Ru_average", G_avg, fmt, controls, "dR/du (rows: DOFs, columns: controls) " + where);
+      write_controls(ctx);
+    }
     rk::Table dofs{pre + "linear_dofs", {"index", "label"}, {}};
     for (int i = 0; i < n; ++i) dofs.add({static_cast<long>(i + 1), labels[i]});
     ctx.output().write_table(dofs);
-    if (p_.flag("state_space")) {
-      const auto ss = rk::linear::state_space(avg.K, avg.C, avg.M, labels);
-      std::vector<std::string> state_labels;
-      rk::Table states{pre + "linear_states", {"index", "label"}, {}};
-      for (int k = 0; k < ss.size(); ++k) {
-        state_labels.push_back(ss.label(labels, k));
-        states.add({static_cast<long>(k + 1), state_labels.back()});
-      }
-      rk::linear::write_matrix(ctx.output(), pre + "A_average", ss.A, fmt, state_labels, "y' = A y + B f " + where);
-      rk::linear::write_matrix(ctx.output(), pre + "B_average", ss.B, fmt, state_labels, "y' = A y + B f " + where);
-      ctx.output().write_table(states);
-    }
+    if (p_.flag("state_space")) write_state_space(ctx, avg, controlled ? &G_avg : nullptr, "_average", where);
     ctx.progress(fmt::format("linearize: {} DOFs at {} steps along the period {:.6g} s", n, N, period_));
   }
 

@@ -366,3 +366,208 @@ TEST_CASE("linearize along a period, base = integrated: a start that is not on a
             "not_periodic"),
       Catch::Contains("is not periodic"));
 }
+
+namespace {
+
+// q of a scalar node in scalar_displacements.csv (node, q; prescribed nodes included).
+double displacement(const std::filesystem::path& out, const std::string& node) {
+  auto t = read_csv(out / "scalar_displacements.csv");
+  for (std::size_t r = 0; r < t.rows.size(); ++r)
+    if (t.text(r, "node") == node) return t.number(r, "q");
+  throw std::runtime_error("no node " + node + " in " + out.string());
+}
+
+// An actuator node prescribed by the fix constraint `actuator` (its value the control `command`,
+// m), a spring k to the mass m on x, a damper c from x to ground:
+//     m x'' + c x' + k (x - u) = 0,   so dR/du = -k at x and, in y = [x; x'], B_u = [0; k/m].
+std::string actuated(double u, const std::string& analyses) {
+  return fmt::format(R"(
+[[nodes]]
+name = "act"
+kind = "scalar"
+[[nodes]]
+name = "x"
+kind = "scalar"
+[[constraints]]
+type = "fix"
+name = "actuator"
+node = "act"
+values = [0.0]
+[[elements]]
+type = "spring"
+nodes = ["act", "x"]
+k = 400.0
+[[elements]]
+type = "rigid_body_mass"
+node = "x"
+mass = 2.0
+[[elements]]
+type = "damper"
+nodes = ["x"]
+c = 3.0
+[[controls]]
+name = "command"
+unit = "m"
+value = {}
+drives = ["actuator.values[0]"]
+{}
+)",
+                     u, analyses);
+}
+
+}  // namespace
+
+TEST_CASE("controls: a prescribed actuator displacement enters as dR/du = -k and B_u = [0; k/m]; static follows the control") {
+  rk::testing::Session s;
+  auto out = s.run(actuated(0.05, "[[analyses]]\ntype = \"static\"\n[[analyses]]\ntype = \"linearize\"\nformat = \"csv\"\n"));
+  // The spring is the only stiffness: the static solution is x = u exactly (a linear solve).
+  CHECK(displacement(out, "x") == Approx(0.05).epsilon(1e-12));
+  auto G = read_csv(out / "Ru.csv"), Bu = read_csv(out / "Bu.csv"), controls = read_csv(out / "linear_controls.csv");
+  REQUIRE(G.rows.size() == 1);
+  // The residual is linear in u: central differences are exact to round-off eps |R| / h, with
+  // |R| ~ k |u| = 20 N and h = 1e-6 (1 + 0.05): ~4e-9 N/m on 400; 1e-10 relative covers it.
+  CHECK(G.number(0, "command") == Approx(-400.0).epsilon(1e-10));
+  WARN("actuator: dR/du relative error " << std::abs(G.number(0, "command") / -400.0 - 1));
+  REQUIRE(Bu.rows.size() == 2);
+  CHECK(std::abs(Bu.number(0, "command")) < 1e-12);
+  CHECK(Bu.number(1, "command") == Approx(400.0 / 2.0).epsilon(1e-10));
+  CHECK(controls.text(0, "name") == "command");
+  CHECK(controls.text(0, "unit") == "m");
+  CHECK(controls.number(0, "value") == 0.05);
+}
+
+TEST_CASE("controls: a load and a spring coefficient as controls; -K^-1 dR/du equals the change of the static solution") {
+  // Hardening spring k1 x + k3 x^3 = F with F = 30 N through the control "load" (drives the
+  // applied force) and k3 = 1000 * "stiffening" (drives the cubic coefficient, written as 0).
+  // R = k1 x + k3 x^3 - F: dR/dF = -1 and dR/d(stiffening) = 1000 x0^3 at the equilibrium x0.
+  rk::testing::Session s;
+  auto model = [](double F, double stiff) {
+    return fmt::format(R"(
+[[nodes]]
+name = "a"
+kind = "scalar"
+[[elements]]
+type = "rigid_body_mass"
+node = "a"
+mass = 2.0
+[[elements]]
+type = "nonlinear_spring"
+name = "spring"
+nodes = ["a"]
+coefficients = [100.0, 0.0, 0.0]
+[[elements]]
+type = "applied_load"
+name = "push"
+node = "a"
+[[controls]]
+name = "load"
+unit = "N"
+value = {}
+drives = ["push.force[0]"]
+[[controls]]
+name = "stiffening"
+value = {}
+drives = ["spring.coefficients[2]"]
+gains = [1000.0]
+[[analyses]]
+type = "static"
+[[analyses]]
+type = "linearize"
+format = "csv"
+)",
+                       F, stiff);
+  };
+  const double F = 30.0, k1 = 100.0, k3 = 4000.0;
+  auto out = s.run(model(F, 4.0));
+  const double p = k1 / k3, qq = -F / k3, D = std::sqrt(qq * qq / 4 + p * p * p / 27);
+  const double x0 = std::cbrt(-qq / 2 + D) + std::cbrt(-qq / 2 - D);
+  CHECK(displacement(out, "a") == Approx(x0).epsilon(1e-9));
+  auto G = read_csv(out / "Ru.csv");
+  // Both controls enter R linearly: exact to round-off (|R| / h ~ 30 eps / 1e-6 relative to 1).
+  CHECK(G.number(0, "load") == Approx(-1.0).epsilon(1e-8));
+  CHECK(G.number(0, "stiffening") == Approx(1000.0 * x0 * x0 * x0).epsilon(1e-8));
+  // The implicit-function sensitivities dx/du = -K^-1 dR/du against two more static solutions
+  // at u +- 1e-3 (their central difference is O(1e-6 relative) from the derivative, the cubic's
+  // third derivative times 1e-6; tolerance 1e-5).
+  auto Kc = read_csv(out / "K.csv");
+  const double k_tangent = Kc.number(0, "a.q");
+  auto x_at = [&](double f, double st) { return displacement(s.run(model(f, st)), "a"); };
+  const double dx_dF = (x_at(F + 1e-3, 4.0) - x_at(F - 1e-3, 4.0)) / 2e-3;
+  const double dx_ds = (x_at(F, 4.0 + 1e-3) - x_at(F, 4.0 - 1e-3)) / 2e-3;
+  CHECK(-G.number(0, "load") / k_tangent == Approx(dx_dF).epsilon(1e-5));
+  CHECK(-G.number(0, "stiffening") / k_tangent == Approx(dx_ds).epsilon(1e-5));
+  WARN("controls: dx/dF relative difference " << std::abs(-G.number(0, "load") / k_tangent / dx_dF - 1) << ", dx/ds "
+                                              << std::abs(-G.number(0, "stiffening") / k_tangent / dx_ds - 1) << ", dR/ds "
+                                              << std::abs(G.number(0, "stiffening") / (1000.0 * x0 * x0 * x0) - 1));
+}
+
+TEST_CASE("controls: a collective control on the blade primitive drives every blade copy; a sweep sets a control's value") {
+  // Three blades, each a pitch inertia on a torsion spring to its pitch horn, whose angle the
+  // horn's fix constraint prescribes; `collective` drives that constraint on the blade
+  // primitive, hence on all three copies: dR/du = -k at each blade's pitch DOF.
+  const std::string model = R"(
+[[subsystems]]
+name = "rotor"
+kind = "rotor"
+blades = 3
+omega = 20.0
+[[subsystems.primitives]]
+name = "blade"
+[[subsystems.primitives.nodes]]
+name = "horn"
+kind = "scalar"
+[[subsystems.primitives.nodes]]
+name = "pitch"
+kind = "scalar"
+[[subsystems.primitives.constraints]]
+type = "fix"
+name = "horn_angle"
+node = "horn"
+values = [0.0]
+[[subsystems.primitives.elements]]
+type = "spring"
+nodes = ["horn", "pitch"]
+k = 250.0
+[[subsystems.primitives.elements]]
+type = "rigid_body_mass"
+node = "pitch"
+mass = 0.5
+[[controls]]
+name = "collective"
+unit = "rad"
+value = 0.1
+drives = ["horn_angle.values[0]"]
+[[analyses]]
+type = "static"
+[[analyses]]
+type = "linearize"
+format = "csv"
+)";
+  rk::testing::Session s;
+  auto out = s.run(model);
+  for (int b = 1; b <= 3; ++b) CHECK(displacement(out, fmt::format("pitch_b{}", b)) == Approx(0.1).epsilon(1e-12));
+  auto G = read_csv(out / "Ru.csv");
+  REQUIRE(G.rows.size() == 3);
+  for (std::size_t r = 0; r < 3; ++r) CHECK(G.number(r, "collective") == Approx(-250.0).epsilon(1e-10));
+  // The sweep sets the control's value: the pitch follows it at every point.
+  auto swept = s.run(model + "[sweep]\nparameter = \"collective.value\"\nvalues = [0.0, 0.2]\n", "swept");
+  CHECK(std::abs(displacement(swept / "point_001", "pitch_b1")) < 1e-15);
+  CHECK(displacement(swept / "point_002", "pitch_b3") == Approx(0.2).epsilon(1e-12));
+}
+
+TEST_CASE("controls: along a period dR/du is written at every step and averaged") {
+  rk::testing::Session s;
+  auto out = s.run(actuated(0.0, "[[analyses]]\ntype = \"linearize\"\nalong = \"period\"\nperiod = 1.0\nsteps = 4\nformat = \"csv\"\n"));
+  auto G = read_csv(out / "Ru_average.csv");
+  CHECK(G.number(0, "command") == Approx(-400.0).epsilon(1e-10));
+  auto long_table = read_csv(out / "periodic_matrices.csv");
+  int rows = 0;
+  for (std::size_t r = 0; r < long_table.rows.size(); ++r)
+    if (long_table.text(r, "matrix") == "Ru") {
+      ++rows;
+      CHECK(long_table.text(r, "column") == "command");
+      CHECK(long_table.number(r, "value") == Approx(-400.0).epsilon(1e-10));
+    }
+  CHECK(rows == 4);
+  CHECK(read_csv(out / "Bu_average.csv").number(1, "command") == Approx(200.0).epsilon(1e-10));
+}

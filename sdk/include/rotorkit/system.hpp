@@ -47,6 +47,14 @@ struct BladeDof {
   std::string local;
 };
 
+// A control of the model (a pilot control, an actuator command): named, with its unit and the
+// value the model was built at. Controls set model parameters (e.g. a constraint's prescribed
+// swashplate angle, an applied load); the linearisation's input matrix is dR/du.
+struct ControlInfo {
+  std::string name, unit;
+  double value = 0.0;
+};
+
 struct SystemJacobians {
   SparseMatrix K, C, M;
 };
@@ -84,6 +92,15 @@ class System {
   // Rotors and the blade DOFs of each (empty for models without rotor subsystems).
   virtual std::vector<RotorInfo> rotors() const { return {}; }
   virtual std::vector<BladeDof> blade_dofs() const { return {}; }
+
+  // The model's controls (empty when it has none), and the residual at state s with the controls
+  // at u (one value per control) instead of their values: the same independent DOFs, the model's
+  // parameters (and prescribed values) set by u.
+  virtual std::vector<ControlInfo> controls() const { return {}; }
+  virtual void residual_at_controls(const SystemState& s, const Eigen::VectorXd& u, Eigen::VectorXd& R) const {
+    (void)s, (void)u, (void)R;
+    throw Error("this System has no controls");
+  }
 
   // The aerodynamic model (supercomponents, components, aerosegments and their ACPs), or nullptr
   // when the model has none.

@@ -102,6 +102,26 @@ struct ParameterOverride {
   double value = 0.0;
 };
 
+// A control: a named input of the model (a pilot control, an actuator command). Its value, times
+// a gain, is added to each model parameter it drives (the parameter as written is the rigging
+// value at zero control), e.g. a fix constraint's prescribed swashplate angle or an applied
+// load's magnitude. Analyses see the controls through System::controls(); linearize takes
+// dR/du by rebuilding the model at perturbed control values.
+struct ControlDrive {
+  std::string instance;   // element or constraint name as written (a blade primitive's: every copy)
+  std::string key;        // its real or reals parameter
+  int index = -1;         // element of a reals parameter, -1 for a real
+  double gain = 1.0;      // parameter units per control unit
+  std::string text() const;  // "instance.key" or "instance.key[index]"
+};
+
+struct ControlInput {
+  std::string name, unit;
+  double value = 0.0;
+  std::vector<ControlDrive> drives;
+  SourceLocation where;
+};
+
 struct ModelInput {
   std::filesystem::path file;
   std::string title;
@@ -111,6 +131,7 @@ struct ModelInput {
   std::vector<RotorInput> rotors;
   GlobalFrameInput global_frame;
   std::optional<SweepInput> sweep;
+  std::vector<ControlInput> controls;  // [[controls]]
   AeroModel aero;                    // [[subsystems.aero]] (node indices and airloads set by the model)
   std::vector<InstanceInput> aero_airloads;  // per supercomponent: its airloads model (type "" when none)
   std::string input_hash;            // FNV-1a 64 of the file's bytes, hex
@@ -128,6 +149,12 @@ ModelInput read_model(const std::filesystem::path& file, Registry& registry, Plu
 // The same from text (conformance examples, tests); `source_name` appears in messages.
 ModelInput read_model_text(const std::string& text, const std::string& source_name, const std::filesystem::path& folder,
                            Registry& registry, PluginLoader& loader, const ParameterOverride* override_value = nullptr);
+
+// The parameters of an element or constraint instance with the controls at `values` (one per
+// model control; nullptr: their own values) added to the ones they drive. Errors (a driven value
+// out of its range) name the control.
+Params controlled_params(const ModelInput& model, const Registry& registry, const InstanceInput& instance,
+                         const std::vector<double>* values = nullptr);
 
 // The keys of a [[subsystems]] table of kind "rotor" beyond name/kind/nodes/elements/...
 const ParamList& rotor_spec();

@@ -1,7 +1,9 @@
 #pragma once
 // The assembled model: nodes, element and constraint instances built through the registry,
 // the DOF map, constraint elimination q = T q_hat + q0, and sparse assembly of R, K, C, M.
+#include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -26,7 +28,8 @@ struct ElementInstance {
 
 class AssembledModel final : public System {
  public:
-  AssembledModel(const ModelInput& input, const Registry& registry);
+  // `control_values`: one per model control (nullptr: the controls' own values).
+  AssembledModel(const ModelInput& input, const Registry& registry, const std::vector<double>* control_values = nullptr);
   ~AssembledModel() override;
 
   int size() const override { return static_cast<int>(T_.cols()); }
@@ -43,6 +46,8 @@ class AssembledModel final : public System {
   std::vector<BladeDof> blade_dofs() const override;
   const AeroModel* aero_model() const override { return aero_.empty() ? nullptr : &aero_; }
   FrameMotion frame_motion(const std::string& frame, double t) const override;
+  std::vector<ControlInfo> controls() const override;
+  void residual_at_controls(const SystemState& s, const Eigen::VectorXd& u, Eigen::VectorXd& R) const override;
 
   int full_size() const { return full_size_; }
   const std::vector<ElementInstance>& elements() const { return elements_; }
@@ -58,6 +63,11 @@ class AssembledModel final : public System {
   void eliminate_constraints(const std::vector<std::pair<const InstanceInput*, std::vector<LinearConstraintEquation>>>& eqs);
 
   const ModelInput& input_;
+  const Registry& registry_;
+  std::vector<double> control_values_;
+  // The model rebuilt at other control values (central differences ask for the same few again).
+  mutable std::map<std::vector<double>, std::unique_ptr<AssembledModel>> at_controls_;
+  mutable std::mutex at_controls_mutex_;
   std::vector<NodeInfo> nodes_;
   std::vector<int> node_offset_;
   std::vector<ElementInstance> elements_;
