@@ -210,3 +210,20 @@ TEST_CASE("export writes [[controls]] with the written (zero-control) parameters
   CHECK_THAT(first, Catch::Contains("a,0.2"));  // (10 + 2 x 5) N on k = 100 N/m
   CHECK(first == std::string((std::istreambuf_iterator<char>(b)), {}));
 }
+
+TEST_CASE("export of a rotor model with [[subsystems.aero]] runs the same (examples/aero_model)") {
+  Folder f("rotorkit-cli");
+  const std::string model = std::string(ROTORKIT_SOURCE_DIR) + "/examples/aero_model/aero_model.toml";
+  REQUIRE(cli(fmt::format("export {} -o {}", model, (f.path / "resolved.toml").string())).code == 0);
+  std::ifstream x(f.path / "resolved.toml");
+  const std::string resolved((std::istreambuf_iterator<char>(x)), {});
+  CHECK_THAT(resolved, Catch::Contains("[[subsystems.aero]]") && Catch::Contains("airloads = { type = \"simple_airloads\""));
+  REQUIRE(cli(fmt::format("-q run {} -o {}", model, (f.path / "out").string())).code == 0);
+  auto r = cli(fmt::format("-q run {} -o {}", (f.path / "resolved.toml").string(), (f.path / "out2").string()));
+  INFO(r.output);
+  REQUIRE(r.code == 0);
+  for (const char* table : {"section_kinematics.csv", "displacements.csv"}) {
+    std::ifstream a(f.path / "out" / table), b(f.path / "out2" / table);
+    CHECK(std::string((std::istreambuf_iterator<char>(a)), {}) == std::string((std::istreambuf_iterator<char>(b)), {}));
+  }
+}

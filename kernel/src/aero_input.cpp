@@ -65,6 +65,7 @@ class AeroReader {
 
   void component(const toml::table& t, const GroupInput& sub) {
     const Params p = rk::read_params(t, aero_spec(), {"airloads"}, fmt::format("an aero table of subsystem '{}'", sub.name), file_);
+    m_.aero_tables.push_back({sub.name, p, {}, {}});
     const std::string prim_name = p.text("primitive");
     const GroupInput* prim = nullptr;
     std::vector<std::string> prims;
@@ -300,6 +301,7 @@ class AeroReader {
       in.type = info->decl.name;
       in.params = rk::read_params(*at, info->decl.params, {"type"}, in.describe(), file_);
       sc->airloads = in.type, sc->airloads_params = in.params;
+      m_.aero_tables.back().airloads_type = in.type, m_.aero_tables.back().airloads_params = in.params;
       m_.aero_airloads[index] = std::move(in);
     }
     return *sc;

@@ -614,12 +614,14 @@ void write_instance(std::ostringstream& out, const std::string& table, const Ins
   for (const auto& [k, v] : in.params.values()) out << k << " = " << to_toml(v) << (in.params.given(k) ? "" : "  # default") << "\n";
 }
 
-void write_group(std::ostringstream& out, const GroupInput& g, const std::string& prefix) {
+void write_group(std::ostringstream& out, const GroupInput& g, const std::string& prefix, const ModelInput& m) {
   auto key = [&](const std::string& k) { return prefix.empty() ? k : prefix + "." + k; };
   for (const auto& n : g.nodes) {
     out << "\n[[" << key("nodes") << "]]\nname = \"" << n.info.name << "\"\nposition = "
         << to_toml(std::vector<double>{n.info.position.x(), n.info.position.y(), n.info.position.z()}) << "\nkind = \""
-        << (n.info.kind == NodeKind::scalar ? "scalar" : "six_dof") << "\"\nframe = \"" << n.info.frame << "\"\n";
+        << (n.info.kind == NodeKind::scalar ? "scalar" : "six_dof") << "\"\n";
+    // A rotor subsystem's nodes are in its frame by being there; only global nodes say so.
+    if (n.info.frame == "global") out << "frame = \"global\"\n";
   }
   for (const auto& e : g.elements) write_instance(out, key("elements"), e);
   for (const auto& c : g.constraints) write_instance(out, key("constraints"), c);
@@ -629,7 +631,18 @@ void write_group(std::ostringstream& out, const GroupInput& g, const std::string
     if (c.level == "subsystem") out << "kind = \"" << c.kind << "\"\n";
     if (c.kind == "rotor")
       for (const auto& [k, v] : c.rotor_params.values()) out << k << " = " << to_toml(v) << (c.rotor_params.given(k) ? "" : "  # default") << "\n";
-    write_group(out, c, key(child));
+    write_group(out, c, key(child), m);
+    if (c.level != "subsystem") continue;
+    for (const auto& a : m.aero_tables) {
+      if (a.subsystem != c.name) continue;
+      out << "\n[[" << key(child) << ".aero]]\n";
+      // Defaults as comments: some keys must stay unset (a rotor blade's axes are the rotor's).
+      for (const auto& [k, v] : a.params.values()) out << (a.params.given(k) ? "" : "# ") << k << " = " << to_toml(v) << (a.params.given(k) ? "" : "  (default)") << "\n";
+      if (a.airloads_type.empty()) continue;
+      out << "airloads = { type = " << to_toml(a.airloads_type);
+      for (const auto& [k, v] : a.airloads_params.values()) out << ", " << k << " = " << to_toml(v);
+      out << " }\n";
+    }
   }
 }
 
@@ -646,7 +659,7 @@ std::string export_model(const ModelInput& m) {
   if (!g.velocity.isZero(0) || !g.angular_rate.isZero(0) || !g.gravity.isZero(0))
     out << "global_frame = { velocity = " << vec(g.velocity) << ", angular_rate = " << vec(g.angular_rate) << ", gravity = " << vec(g.gravity)
         << " }\n";
-  write_group(out, m.vehicle, "");
+  write_group(out, m.vehicle, "", m);
   for (const auto& a : m.analyses) write_instance(out, "analyses", a);
   for (const auto& c : m.controls) {
     std::vector<std::string> drives;

@@ -122,6 +122,14 @@ struct ControlInput {
   SourceLocation where;
 };
 
+// One [[subsystems.aero]] table as written (validated), for `export`.
+struct AeroTableInput {
+  std::string subsystem;
+  Params params;
+  std::string airloads_type;  // "" when the table names no airloads model
+  Params airloads_params;
+};
+
 struct ModelInput {
   std::filesystem::path file;
   std::string title;
@@ -134,6 +142,7 @@ struct ModelInput {
   std::vector<ControlInput> controls;  // [[controls]]
   AeroModel aero;                    // [[subsystems.aero]] (node indices and airloads set by the model)
   std::vector<InstanceInput> aero_airloads;  // per supercomponent: its airloads model (type "" when none)
+  std::vector<AeroTableInput> aero_tables;   // the [[subsystems.aero]] tables in order
   std::string input_hash;            // FNV-1a 64 of the file's bytes, hex
 
   // All nodes / elements / constraints of the hierarchy, depth first.
