@@ -10,6 +10,11 @@
 // periodic part P(t) = Phi(t) v_k e^{-lambda0 t} of the eigenvector's solution: m is the
 // dominant harmonic of P over the displacement states. Liouville's formula
 // det Phi(T) = exp(int_0^T trace A dt) is checked and reported.
+// With shooting_iterations > 0 the start y0 is first made periodic by Newton shooting,
+// y0 -= (Phi(T) - I)^-1 (y(T) - y0) (Phi(T) is the exact derivative of the RK4 map). Models with
+// algebraic DOFs are condensed about a held equilibrium or, when the base moves, along it by
+// coordinate partitioning (rk::linear::Linearised); the base solution at the sample times is
+// written to <prefix>base.csv whenever it is integrated.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -33,6 +38,10 @@ struct Integration {
   std::vector<Eigen::MatrixXd> samples;  // Phi(j T / S), j = 0..S-1
   double trace_integral = 0.0;
   Eigen::VectorXd y_end;
+  // Moving condensed base: the expansion to the independent DOFs at the sample times (the
+  // partitioned basis moves with the base state). Every integrated base: its states there.
+  std::vector<Eigen::MatrixXd> expansions;
+  std::vector<rk::SystemState> base;
 };
 
 Integration integrate(Linearised& L, const Eigen::VectorXd& y0, double t0, double T, long steps, long samples) {
@@ -46,6 +55,10 @@ Integration integrate(Linearised& L, const Eigen::VectorXd& y0, double t0, doubl
     if (every > 0 && k % every == 0) out.samples.push_back(P);
     const double t = t0 + static_cast<double>(k) * h;
     L.evaluate(y, t, r1, A1);
+    if (every > 0 && k % every == 0 && L.integrated()) {
+      out.base.push_back(L.state());
+      if (L.condensed()) out.expansions.push_back(L.expansion(t));
+    }
     const Eigen::MatrixXd K1 = A1 * P;
     L.evaluate(y + 0.5 * h * r1, t + 0.5 * h, r2, A2);
     const Eigen::MatrixXd K2 = A2 * (P + 0.5 * h * K1);
@@ -97,6 +110,12 @@ class Floquet final : public rk::Analysis {
         rk::integer("modes", "1", "number of modes written (lowest frequencies first)").min(1).def(50L),
         rk::text("prefix", "prefix of the tables written").def(std::string("floquet_")),
         rk::flag("write_monodromy", "write the monodromy matrix (Matrix Market) with the state labels").def(false),
+        rk::integer("shooting_iterations", "1",
+                    "Newton shooting iterations that make the base solution periodic, y(0) -= (Phi(T) - I)^-1 (y(T) - y(0)) (0: integrate "
+                    "from the pipeline state as it is)")
+            .min(0)
+            .def(0L),
+        rk::real("periodicity_tolerance", "1", "shooting: converged when |y(T) - y(0)| <= this times max(|y(0)|, 1)").positive().def(1e-10),
     };
   }
 
@@ -116,9 +135,31 @@ class Floquet final : public rk::Analysis {
     period_ = given_period_ > 0 ? given_period_ : rotor_period(sys);
     const bool numerical = p_.text("jacobians") == "numerical";
     Linearised L(sys, s0, numerical, p_.real("relative_step"), p_.real("absolute_step"), period_);
-    const Eigen::VectorXd y0 = L.initial(s0);
+    Eigen::VectorXd y0 = L.initial(s0);
     const long steps = p_.integer("steps"), samples = p_.integer("samples");
-    const Integration I = integrate(L, y0, s0.time, period_, steps, samples);
+    Integration I = integrate(L, y0, s0.time, period_, steps, samples);
+    // Shooting: Phi(T) is the exact derivative of the RK4 map y(0) -> y(T) (the variational
+    // equations integrated with the same stages), so Newton converges quadratically.
+    const long max_shots = p_.integer("shooting_iterations");
+    const double tol = p_.real("periodicity_tolerance");
+    auto gap_of = [&](const Integration& X) { return (X.y_end - y0).cwiseAbs().maxCoeff() / std::max(y0.cwiseAbs().maxCoeff(), 1.0); };
+    long shots = 0;
+    while (max_shots > 0 && y0.size() > 0 && gap_of(I) > tol) {
+      if (shots == max_shots)
+        throw rk::SolverError(fmt::format("the shooting for a periodic base solution did not converge in {} iterations (|y(T) - y(0)| = "
+                                          "{:.3g} relative > periodicity_tolerance {:.3g}): the response may not be periodic with this "
+                                          "period; start closer to the orbit (a periodic analysis) or allow more iterations",
+                                          max_shots, gap_of(I), tol));
+      const Eigen::MatrixXd D = I.Phi - Eigen::MatrixXd::Identity(I.Phi.rows(), I.Phi.cols());
+      Eigen::FullPivLU<Eigen::MatrixXd> lu(D);
+      if (!lu.isInvertible() || lu.rcond() < 1e-13)
+        throw rk::SolverError("shooting for a periodic base solution: a characteristic multiplier is 1 (Phi(T) - I is singular), so the "
+                              "periodic orbit is not isolated (a free rigid-body motion or an autonomous system); shoot without it");
+      y0 -= lu.solve(I.y_end - y0);
+      ++shots;
+      spdlog::debug("floquet shooting iteration {}: |y(T) - y(0)| = {:.3g} before the update", shots, gap_of(I));
+      I = integrate(L, y0, s0.time, period_, steps, samples);
+    }
     double error = -1.0;
     if (p_.flag("error_estimate")) {
       Linearised L2(sys, s0, numerical, p_.real("relative_step"), p_.real("absolute_step"), period_);
@@ -127,7 +168,7 @@ class Floquet final : public rk::Analysis {
     }
     const int m = L.states();
     const double det = I.Phi.determinant(), liouville = std::exp(I.trace_integral);
-    const double base_change = (I.y_end - y0).cwiseAbs().maxCoeff() / std::max(y0.cwiseAbs().maxCoeff(), 1.0);
+    const double base_change = gap_of(I);
 
     std::vector<FloquetMode> modes = analyse(I, m, L, s0.time);
     std::sort(modes.begin(), modes.end(), [](const FloquetMode& a, const FloquetMode& b) {
@@ -156,8 +197,16 @@ class Floquet final : public rk::Analysis {
     ctx.output().write_table(rk::Table{
         pre + "summary",
         {"period_s", "steps", "states", "det_monodromy", "exp_integral_trace_A", "liouville_relative_error", "rk4_error_estimate",
-         "base_periodicity_error", "max_multiplier_magnitude"},
-        {{period_, steps, static_cast<long>(m), det, liouville, std::abs(det - liouville) / liouville, error, base_change, mu_max}}});
+         "base_periodicity_error", "max_multiplier_magnitude", "shooting_iterations"},
+        {{period_, steps, static_cast<long>(m), det, liouville, std::abs(det - liouville) / liouville, error, base_change, mu_max, shots}}});
+    if (!I.base.empty()) {
+      // The base solution at the sample times (all DOFs, multipliers included).
+      rk::Table bt{pre + "base", {"sample", "time_s", "dof", "q", "qd", "qdd"}, {}};
+      for (std::size_t j = 0; j < I.base.size(); ++j)
+        for (int i = 0; i < sys.size(); ++i)
+          bt.add({static_cast<long>(j), I.base[j].time, sys.dof_labels()[i], I.base[j].q[i], I.base[j].qd[i], I.base[j].qdd[i]});
+      ctx.output().write_table(bt);
+    }
     if (p_.flag("write_monodromy")) {
       std::vector<std::string> labels;
       rk::linear::StateSpace lab;
@@ -174,7 +223,7 @@ class Floquet final : public rk::Analysis {
     if (base_change > 1e-6)
       ctx.progress(
           fmt::format("floquet: warning: the base solution changes by {:.3g} (relative) over the period: it is not periodic "
-                      "(run a periodic analysis first)",
+                      "(run a periodic analysis first, or set shooting_iterations)",
                       base_change));
   }
 
@@ -208,8 +257,12 @@ class Floquet final : public rk::Analysis {
       const Eigen::VectorXcd v = es.eigenvectors().col(i);
       // Fourier coefficients c_h of P(t_j) = Phi(t_j) v e^{-lambda0 t_j} on the displacement states.
       std::vector<Eigen::VectorXcd> P(S);
-      if (X.empty())
-        for (int j = 0; j < S; ++j) X.push_back(L.expansion(t0 + T * j / S));
+      if (X.empty()) {
+        if (!I.expansions.empty())
+          X = I.expansions;  // a moving condensed base: recorded along it
+        else
+          for (int j = 0; j < S; ++j) X.push_back(L.expansion(t0 + T * j / S));
+      }
       for (int j = 0; j < S; ++j) {
         const double t = T * j / S;
         P[j] = X[j].cast<cd>() * ((I.samples[j].topRows(nz).cast<cd>() * v) * std::exp(-lambda0 * t));

@@ -549,8 +549,21 @@ inline void write_matrix(OutputSink& out, const std::string& name, const Eigen::
 // are condensed at each time with rk::linear::Condensation: x_d = N(t) z on the partitioned
 // basis, whose time derivatives enter the reduced damping and stiffness (condense_in_time), so a
 // constraint that turns with the rotor (rotating_nonrotating) is exact. The state is then
-// y = [z ; rates of z's second-order coordinates]; the base solution must be an equilibrium
-// (q' = q'' = 0, e.g. from a static analysis), whose Jacobians are taken at each time.
+// y = [z ; rates of z's second-order coordinates], z the independent coordinates of the
+// partition (Wehage & Haug, J. Mech. Des. 104, 1982).
+//  - Equilibrium base (q' = q'' = 0 and R = 0 at eight times of the period, e.g. a static
+//    analysis's state): the state is held; its Jacobians are taken at each time and y stays 0.
+//  - Moving base: y is integrated (coordinate partitioning). At each evaluation, from z, z' and t:
+//    position level, the algebraic rows R_s(q, t) = 0 (constraints and massless nodes' balance)
+//    by Newton for the dependent coordinates and the massless DOFs (minimum-norm steps, which
+//    leave the multipliers alone); velocity level, K_s q' = -dR_s/dt (at fixed q); acceleration
+//    level K_s q'' = -gamma, gamma = d2/dtau2 R_s(q + tau q', t + tau) (the velocity-squared and
+//    explicit-time terms), solved with the dynamic rows R_d = 0 for q'' (q' of first-order DOFs)
+//    and the multipliers. dR_s/dt and gamma are fourth-order central differences (step h below).
+//    Every stage satisfies the constraints at all three levels: no drift. The Jacobians are then
+//    taken at that full state, and N', N'' along the base curve q + tau q' + tau^2/2 q'' (which
+//    has the base solution's first two derivatives, all that N' and N'' depend on).
+//    A(t) is then the exact variational matrix of the partitioned ODE (its Jacobian in y).
 // Used by floquet (the transition matrix along the base solution) and linearize (along = "period"
 // with base = "integrated": the base solution's states at each azimuth step).
 class Linearised {
@@ -563,14 +576,14 @@ class Linearised {
     const rk::linear::Condensation c(J.K, J.C, J.M, true, sys.dof_labels(), keep_);
     if (c.active()) {
       condensed_ = true;
-      if (s0.qd.cwiseAbs().maxCoeff() > 0.0 || s0.qdd.cwiseAbs().maxCoeff() > 0.0)
-        throw rk::SolverError(
-            fmt::format("the model has algebraic DOFs ({}) and the base state moves: Floquet analysis with condensed multipliers needs an "
-                        "equilibrium base state (run a static analysis first)",
-                        rk::list_labels(sys.dof_labels(), c.algebraic_dofs())));
       // Basis rate ~ 2 pi / period: h w = 5e-3 balances truncation (h w)^4 / 90 ~ 7e-12 and
       // round-off 5 eps / (h w)^2 ~ 2e-11 in N''.
       h_ = 5e-3 * period / (2 * std::numbers::pi);
+      moving_ = !held_equilibrium(J, period);
+      if (moving_) {
+        setup_moving(c);
+        return;
+      }
       const auto cm = condensed(s0.time);
       for (int i : cm.condensation.independent()) zlabels_.push_back(sys.dof_labels()[i]);
       nz_ = static_cast<int>(zlabels_.size());
@@ -589,6 +602,9 @@ class Linearised {
     }
   }
   bool condensed() const { return condensed_; }
+  // Whether the base state is integrated (evaluate() moves it and state() is the base solution
+  // at the evaluated y and t): false only for a condensed model about a held equilibrium.
+  bool integrated() const { return !condensed_ || moving_; }
   int coordinates() const { return nz_; }
   int states() const { return nz_ + static_cast<int>(second_.size()); }
   const std::vector<int>& second() const { return second_; }
@@ -596,15 +612,22 @@ class Linearised {
 
   Eigen::VectorXd initial(const rk::SystemState& s) const {
     Eigen::VectorXd y = Eigen::VectorXd::Zero(states());
-    if (condensed_) return y;  // the base state stays where it is; y holds nothing of it
+    if (condensed_ && !moving_) return y;  // the base state stays where it is; y holds nothing of it
+    if (moving_) {
+      for (int k = 0; k < nz_; ++k) y[k] = s.q[zdof_[k]];
+      for (std::size_t k = 0; k < second_.size(); ++k) y[nz_ + k] = s.qd[zdof_[second_[k]]];
+      return y;
+    }
     y.head(n_) = s.q;
     for (std::size_t k = 0; k < second_.size(); ++k) y[n_ + k] = s.qd[second_[k]];
     return y;
   }
 
   // The independent DOFs from the coordinates at time t (the identity without condensation).
+  // Moving condensed base: at the base state of the last evaluate() (t is not used).
   Eigen::MatrixXd expansion(double t) {
     if (!condensed_) return Eigen::MatrixXd::Identity(n_, n_);
+    if (moving_) return last_.expansion();
     s_.time = t;
     const rk::linear::DenseJacobians J = jac(s_);
     return rk::linear::Condensation(J.K, J.C, J.M, true, sys_.dof_labels(), keep_, &partition_).expansion();
@@ -617,10 +640,14 @@ class Linearised {
   // solve R = 0 by Newton (one step for residuals linear in them, as the element convention
   // R = M q'' + C q' + ... makes the accelerations).
   void evaluate(const Eigen::VectorXd& y, double t, Eigen::VectorXd& rate, Eigen::MatrixXd& A) {
-    if (condensed_) {
+    if (condensed_ && !moving_) {
       const auto cm = condensed(t);
       A = rk::linear::state_space(cm.K, cm.C, cm.M, second_, zlabels_).A;
       rate = Eigen::VectorXd::Zero(states());
+      return;
+    }
+    if (moving_) {
+      evaluate_moving(y, t, rate, A);
       return;
     }
     s_.time = t;
@@ -672,17 +699,245 @@ class Linearised {
     return {Eigen::MatrixXd(J.K), Eigen::MatrixXd(J.C), Eigen::MatrixXd(J.M)};
   }
 
+  // A held equilibrium: at rest, and R = 0 (to 1e-9 of the force scale |K| max(|q|, 1e-6)) at
+  // eight times of the period. Otherwise the base moves (or is forced to move) and is integrated.
+  bool held_equilibrium(const rk::linear::DenseJacobians& J, double period) const {
+    if (s_.qd.cwiseAbs().maxCoeff() > 0.0 || s_.qdd.cwiseAbs().maxCoeff() > 0.0) return false;
+    const double scale = (J.K.rows() ? J.K.cwiseAbs().rowwise().sum().maxCoeff() : 0.0) * std::max(s_.q.cwiseAbs().maxCoeff(), 1e-6);
+    rk::SystemState s = s_;
+    Eigen::VectorXd R;
+    for (int k = 0; k < 8; ++k) {
+      s.time = s_.time + period * k / 8.0;
+      sys_.residual(s, R);
+      if (R.size() && R.cwiseAbs().maxCoeff() > 1e-9 * scale) return false;
+    }
+    return true;
+  }
+
+  static double inf_norm(const Eigen::VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
+
+  // The moving condensed base: the partition and coordinates from the start, the start projected
+  // onto the constraints (a start that violates them is refused), its accelerations solved.
+  void setup_moving(const rk::linear::Condensation& c) {
+    partition_ = c.partition();
+    d_ = c.dynamic_dofs(), s_dofs_ = c.algebraic_dofs();
+    zdof_ = c.independent();
+    nz_ = static_cast<int>(zdof_.size());
+    for (int i : zdof_) zlabels_.push_back(sys_.dof_labels()[i]);
+    std::vector<char> dependent(static_cast<std::size_t>(n_), 0);
+    for (int k : partition_.dependent_N) dependent[d_[k]] = 1, pos_.push_back(d_[k]);
+    pos_.insert(pos_.end(), s_dofs_.begin(), s_dofs_.end());
+    const rk::linear::DenseJacobians J = jac(s_);
+    mass_.assign(static_cast<std::size_t>(n_), 0);
+    for (int i : d_) mass_[i] = J.M.row(i).cwiseAbs().maxCoeff() > 0.0 || J.M.col(i).cwiseAbs().maxCoeff() > 0.0;
+    for (int i : d_)
+      if (!mass_[i]) {
+        bool in_rows = false;
+        for (int r : s_dofs_) in_rows = in_rows || J.K(r, i) != 0.0;
+        if (dependent[i] || in_rows)
+          throw rk::SolverError(fmt::format("the first-order DOF {} (damping without mass) enters the algebraic equations; a moving base "
+                                            "with condensed multipliers supports first-order DOFs only outside the constraints",
+                                            sys_.dof_labels()[i]));
+      }
+    // Project the start: the dependent coordinates (and massless DOFs) from the independent ones.
+    const rk::SystemState given = s_;
+    solve_base(s_.time);
+    double dq = 0.0, dv = 0.0, q = 1.0, v = 1.0;
+    for (int i : d_) q = std::max(q, std::abs(given.q[i])), v = std::max(v, std::abs(given.qd[i]));
+    for (int i : pos_)
+      if (i < n_ && mass_[i] && dependent[i]) dv = std::max(dv, std::abs(s_.qd[i] - given.qd[i]));
+    for (int k : partition_.dependent_N) dq = std::max(dq, std::abs(s_.q[d_[k]] - given.q[d_[k]]));
+    // 1e-6 relative: far above the Newton tolerance a consistent start carries (static or
+    // periodic analyses solve the constraints to round-off), far below a real violation.
+    if (dq > 1e-6 * q || dv > 1e-6 * v)
+      throw rk::Error(fmt::format(
+          "the base state violates the constraints at t = {} s (projecting it onto them moves the dependent DOFs by {:.3g} in position and "
+          "{:.3g} in rate): start from a consistent state (a static, transient or periodic analysis)",
+          s_.time, dq, dv));
+    const auto cm = linearise_base();
+    second_ = rk::linear::second_order_dofs(cm.M);
+    std::vector<char> is2(static_cast<std::size_t>(nz_), 0);
+    for (int k : second_) is2[k] = 1;
+    for (int k = 0; k < nz_; ++k)
+      if (static_cast<bool>(is2[k]) != static_cast<bool>(mass_[zdof_[k]]))
+        throw rk::SolverError(fmt::format("the coordinate {} is {} in the condensed equations but {} on its own: a moving base cannot "
+                                          "integrate it",
+                                          zlabels_[k], is2[k] ? "second-order" : "first-order", mass_[zdof_[k]] ? "has mass" : "massless"));
+    spdlog::debug("linearised system: {} algebraic DOFs condensed along a moving base (coordinate partitioning), {} coordinates remain",
+                  s_dofs_.size(), nz_);
+  }
+
+  // Rows s of the residual at (q, t), the rest of the state as in s_.
+  Eigen::VectorXd rows_s(const Eigen::VectorXd& q, double t) const {
+    rk::SystemState s = s_;
+    s.q = q, s.time = t;
+    Eigen::VectorXd R, out(static_cast<Eigen::Index>(s_dofs_.size()));
+    sys_.residual(s, R);
+    for (std::size_t k = 0; k < s_dofs_.size(); ++k) out[static_cast<Eigen::Index>(k)] = R[s_dofs_[k]];
+    return out;
+  }
+
+  // The base state at t from the independent coordinates and rates in s_ (Wehage-Haug).
+  void solve_base(double t) {
+    s_.time = t;
+    const Eigen::Index ns = static_cast<Eigen::Index>(s_dofs_.size()), np = static_cast<Eigen::Index>(pos_.size()),
+                       nd = static_cast<Eigen::Index>(d_.size());
+    auto gather = [](const Eigen::VectorXd& v, const std::vector<int>& idx) {
+      Eigen::VectorXd out(static_cast<Eigen::Index>(idx.size()));
+      for (std::size_t k = 0; k < idx.size(); ++k) out[static_cast<Eigen::Index>(k)] = v[idx[k]];
+      return out;
+    };
+    // Position level: R_s(q, t) = 0 for q on pos_ (chord Newton, Jacobian refreshed every 4).
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
+    rk::linear::DenseJacobians J;
+    bool converged = false;
+    for (int it = 0; it < 40 && !converged; ++it) {
+      if (it % 4 == 0) {
+        J = jac(s_);
+        Eigen::MatrixXd Jp(ns, np);
+        for (Eigen::Index a = 0; a < ns; ++a)
+          for (Eigen::Index b = 0; b < np; ++b) Jp(a, b) = J.K(s_dofs_[a], pos_[b]);
+        cod.compute(Jp);
+      }
+      const Eigen::VectorXd dx = cod.solve(-rows_s(s_.q, t));
+      if (!dx.allFinite()) break;
+      for (Eigen::Index b = 0; b < np; ++b) s_.q[pos_[b]] += dx[b];
+      converged = inf_norm(dx) <= 1e-12 * std::max(inf_norm(gather(s_.q, pos_)), inf_norm(gather(s_.q, d_)));
+    }
+    if (!converged)
+      throw rk::SolverError(fmt::format("the constraints of the base solution cannot be satisfied at t = {} s (the position-level Newton "
+                                        "iteration for the dependent DOFs did not converge)",
+                                        t));
+    J = jac(s_);  // K_s at the solved positions (rows s depend on q and t only)
+    Eigen::MatrixXd Ks(ns, n_), Jp(ns, np);
+    for (Eigen::Index a = 0; a < ns; ++a) {
+      Ks.row(a) = J.K.row(s_dofs_[a]);
+      for (Eigen::Index b = 0; b < np; ++b) Jp(a, b) = J.K(s_dofs_[a], pos_[b]);
+    }
+    cod.compute(Jp);
+    const double h = h_;
+    // Velocity level: K_s q' + dR_s/dt = 0 for q' on pos_.
+    {
+      const Eigen::VectorXd Rt = (8.0 * (rows_s(s_.q, t + h) - rows_s(s_.q, t - h)) - (rows_s(s_.q, t + 2 * h) - rows_s(s_.q, t - 2 * h))) / (12 * h);
+      Eigen::VectorXd known = s_.qd;
+      for (int i : pos_) known[i] = 0.0;
+      const Eigen::VectorXd v = cod.solve(-(Rt + Ks * known));
+      for (Eigen::Index b = 0; b < np; ++b) s_.qd[pos_[b]] = v[b];
+    }
+    // gamma = d2/dtau2 R_s(q + tau q', t + tau) at tau = 0.
+    const Eigen::VectorXd R0 = rows_s(s_.q, t);
+    const Eigen::VectorXd gamma = (-rows_s(s_.q + 2 * h * s_.qd, t + 2 * h) + 16.0 * rows_s(s_.q + h * s_.qd, t + h) - 30.0 * R0 +
+                                   16.0 * rows_s(s_.q - h * s_.qd, t - h) - rows_s(s_.q - 2 * h * s_.qd, t - 2 * h)) /
+                                  (12 * h * h);
+    // Acceleration level with the dynamic rows: unknowns [q'' (q' first-order) on d; q''_s; dq_s],
+    // rows [R_d; K_s q'' + gamma; K_ss dq_s = 0] (dq_s: the multipliers, in null(K_ss)).
+    // Chord Newton: one step for residuals linear in q'' and the multipliers (the element
+    // convention), the factorisation refreshed every third iteration otherwise.
+    Eigen::VectorXd R;
+    sys_.residual(s_, R);
+    const Eigen::Index m = nd + 2 * ns;
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> dyn;
+    for (int it = 0; it < 12; ++it) {
+      if (it > 0 && it % 3 == 0) J = jac(s_, &R);
+      else if (it > 0) sys_.residual(s_, R);
+      if (it % 3 == 0) {
+        Eigen::MatrixXd B = Eigen::MatrixXd::Zero(m, m);
+        for (Eigen::Index a = 0; a < nd; ++a) {
+          const int r = d_[a];
+          for (Eigen::Index b = 0; b < nd; ++b) B(a, b) = mass_[d_[b]] ? J.M(r, d_[b]) : J.C(r, d_[b]);
+          for (Eigen::Index k = 0; k < ns; ++k) B(a, nd + ns + k) = J.K(r, s_dofs_[k]);
+        }
+        for (Eigen::Index a = 0; a < ns; ++a) {
+          const int r = s_dofs_[a];
+          for (Eigen::Index b = 0; b < nd; ++b)
+            if (mass_[d_[b]]) B(nd + a, b) = J.K(r, d_[b]);
+          for (Eigen::Index k = 0; k < ns; ++k) B(nd + a, nd + k) = B(nd + ns + a, nd + ns + k) = J.K(r, s_dofs_[k]);
+        }
+        dyn.compute(B);
+      }
+      Eigen::VectorXd rhs(m);
+      for (Eigen::Index a = 0; a < nd; ++a) rhs[a] = -R[d_[a]];
+      for (Eigen::Index a = 0; a < ns; ++a) {
+        double acc = gamma[a];
+        for (Eigen::Index b = 0; b < nd; ++b)
+          if (mass_[d_[b]]) acc += Ks(a, d_[b]) * s_.qdd[d_[b]];
+        for (Eigen::Index k = 0; k < ns; ++k) acc += Ks(a, s_dofs_[k]) * s_.qdd[s_dofs_[k]];
+        rhs[nd + a] = -acc;
+        rhs[nd + ns + a] = 0.0;
+      }
+      const Eigen::VectorXd u = dyn.solve(rhs);
+      if (!u.allFinite()) throw rk::SolverError(fmt::format("the base solution has non-finite accelerations at t = {} s", t));
+      double change = 0.0, scale = 0.0, dl = 0.0, lscale = 0.0;
+      for (Eigen::Index b = 0; b < nd; ++b) {
+        double& x = mass_[d_[b]] ? s_.qdd[d_[b]] : s_.qd[d_[b]];
+        x += u[b];
+        change = std::max(change, std::abs(u[b])), scale = std::max(scale, std::abs(x));
+      }
+      for (Eigen::Index k = 0; k < ns; ++k) {
+        s_.qdd[s_dofs_[k]] += u[nd + k];
+        s_.q[s_dofs_[k]] += u[nd + ns + k];
+        dl = std::max(dl, std::abs(u[nd + ns + k])), lscale = std::max(lscale, std::abs(s_.q[s_dofs_[k]]));
+      }
+      if ((change <= 1e-10 * scale || change == 0.0) && (dl <= 1e-10 * lscale || dl == 0.0)) return;
+    }
+    spdlog::debug("linearised system: the accelerations of the base solution at t = {} s stopped at 12 chord iterations", t);
+  }
+
+  // The condensed matrices at the base state s_ (N', N'' along q + tau q' + tau^2/2 q'').
+  rk::linear::CondensedMatrices linearise_base() {
+    const rk::SystemState base = s_;
+    auto at = [&](double time) {
+      const double tau = time - base.time;
+      rk::SystemState s = base;
+      s.time = time;
+      s.q = base.q + tau * base.qd + 0.5 * tau * tau * base.qdd;
+      s.qd = base.qd + tau * base.qdd;
+      return jac(s);
+    };
+    if (pos_.size() == s_dofs_.size() && partition_.dependent_W.empty()) {
+      // No dependent coordinates (massless nodes only: static condensation, N = W = I).
+      const rk::linear::DenseJacobians J = at(base.time);
+      rk::linear::CondensedMatrices cm{rk::linear::Condensation(J.K, J.C, J.M, true, sys_.dof_labels(), keep_, &partition_), {}, {}, {}};
+      cm.K = cm.condensation.reduce_K(), cm.C = cm.condensation.reduce_C(), cm.M = cm.condensation.reduce_M();
+      last_ = cm.condensation;
+      return cm;
+    }
+    auto cm = rk::linear::condense_in_time(at, base.time, h_, true, sys_.dof_labels(), keep_, partition_);
+    last_ = cm.condensation;
+    return cm;
+  }
+
+  void evaluate_moving(const Eigen::VectorXd& y, double t, Eigen::VectorXd& rate, Eigen::MatrixXd& A) {
+    for (int k = 0; k < nz_; ++k) s_.q[zdof_[k]] = y[k];
+    for (std::size_t k = 0; k < second_.size(); ++k) s_.qd[zdof_[second_[k]]] = y[nz_ + k];
+    solve_base(t);
+    const auto cm = linearise_base();
+    A = rk::linear::state_space(cm.K, cm.C, cm.M, second_, zlabels_).A;
+    rate.resize(states());
+    std::vector<char> is2(static_cast<std::size_t>(nz_), 0);
+    for (int k : second_) is2[k] = 1;
+    for (int k = 0; k < nz_; ++k)
+      if (!is2[k]) rate[k] = s_.qd[zdof_[k]];
+    for (std::size_t k = 0; k < second_.size(); ++k) rate[second_[k]] = y[nz_ + k], rate[nz_ + k] = s_.qdd[zdof_[second_[k]]];
+  }
+
   const rk::System& sys_;
   bool numerical_;
   double rel_, abs_;
   rk::SystemState s_;
   int n_ = 0, nz_ = 0;
   std::vector<int> second_, first_;
-  bool condensed_ = false;
+  bool condensed_ = false, moving_ = false;
   double h_ = 0.0;
   std::vector<int> keep_;
   std::vector<std::string> zlabels_;
   rk::linear::Condensation::Partition partition_;
+  // Moving condensed base: dynamic and algebraic DOFs, the DOF of each coordinate z_k, the
+  // position-level unknowns (dependent coordinates, then the algebraic DOFs), which d DOFs have
+  // mass, the condensation at the last evaluation.
+  std::vector<int> d_, s_dofs_, zdof_, pos_;
+  std::vector<char> mass_;
+  rk::linear::Condensation last_;
 };
 
 }  // namespace rk::linear
