@@ -19,6 +19,7 @@
 //    spring), lag nu^2 = 3e/(2(1-e)).
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <filesystem>
 
 #include <catch2/catch.hpp>
@@ -178,4 +179,64 @@ TEST_CASE("very stiff nonlinear_beam on coincident flap and lag hinges: flap nu^
       CHECK(std::pow(lag[0] / Omega, 2) == Approx(1.5 * e / (1 - e)).epsilon(1e-5));
     }
   }
+}
+
+TEST_CASE("examples/swashplate: controls set collective and cyclic pitch through a swashplate; the pitch response is the exact discrete steady state") {
+  // Each horn follows theta0 + theta1c cos psi_k + theta1s sin psi_k (psi_k = Omega t + 2 pi k / 3),
+  // a kinematic chain of constraints: exact to round-off. The pitch J theta'' + c theta' + k theta
+  // = k theta_horn(t) integrated by the periodic analysis (HHT with rho_inf = 1: the trapezoidal
+  // rule) has the steady response of the trapezoidal rule exactly: s = i Omega becomes
+  // i Omega', Omega' = (2/h) tan(Omega h / 2), so theta = theta0 + Re[H (theta1c - i theta1s) e^{i psi}],
+  // H = k / (k - J Omega'^2 + i c Omega'); what is left is the marching's periodicity tolerance 1e-8.
+  Folder f("rotorkit-swashplate");
+  const fs::path out = f.path / "out";
+  auto r = rk::testing::run_command(ROTORKIT_CLI, fmt::format("-q run \"{}\" -o \"{}\"", (examples / "swashplate" / "swashplate.toml").string(),
+                                                                out.string()));
+  INFO(r.output);
+  REQUIRE(r.code == 0);
+  const double theta0 = 0.1, c1 = 0.05, s1 = -0.03, Omega = 30.0, J = 1.0, c = 40.0, k = 2000.0, h = 2 * M_PI / Omega / 72;
+  const double W = 2 / h * std::tan(Omega * h / 2);
+  const std::complex<double> H = k / std::complex<double>(k - J * W * W, c * W);
+  auto t = read_csv(out / "periodic_response.csv");
+  double worst_horn = 0.0, worst_pitch = 0.0;
+  for (std::size_t row = 0; row < t.rows.size(); ++row) {
+    const double time = t.number(row, "time");
+    for (int b = 0; b < 3; ++b) {
+      const double psi = Omega * time + 2 * M_PI * b / 3;
+      const double horn = theta0 + c1 * std::cos(psi) + s1 * std::sin(psi);
+      const double pitch = theta0 + std::real(H * std::complex<double>(c1, -s1) * std::exp(std::complex<double>(0, psi)));
+      worst_horn = std::max(worst_horn, std::abs(t.number(row, fmt::format("horn_b{}.q", b + 1)) - horn));
+      worst_pitch = std::max(worst_pitch, std::abs(t.number(row, fmt::format("pitch_b{}.q", b + 1)) - pitch));
+    }
+  }
+  CHECK(worst_horn < 1e-12);
+  CHECK(worst_pitch < 1e-8 * 0.1 * 10);  // periodicity_tolerance 1e-8 of a response ~0.1 rad, x10 margin
+  WARN("swashplate: horn pitch error " << worst_horn << " rad, blade pitch vs the discrete steady state " << worst_pitch << " rad");
+
+  // dR/du along the revolution about the collective-only state: the rotating swashplate's
+  // multiplier rows R = q_rot - O^T q_swash see -0.2 for the collective (uz = 0.2 theta0) and the
+  // cyclic columns turning with psi: cyclic_cos (ry = -u) gives (sin psi, cos psi) on the (rx, ry)
+  // rows, cyclic_sin (rx = u) gives (-cos psi, sin psi).
+  const fs::path lin = f.path / "lin";
+  r = rk::testing::run_command(ROTORKIT_CLI, fmt::format("-q run \"{}\" -o \"{}\"", (examples / "swashplate" / "swashplate_linear.toml").string(),
+                                                           lin.string()));
+  INFO(r.output);
+  REQUIRE(r.code == 0);
+  auto m = read_csv(lin / "periodic_matrices.csv");
+  int entries = 0;
+  double worst = 0.0;
+  for (std::size_t row = 0; row < m.rows.size(); ++row) {
+    if (m.text(row, "matrix") != "Ru") continue;
+    const double psi = m.number(row, "psi_deg") * M_PI / 180;
+    const std::string dof = m.text(row, "row"), u = m.text(row, "column");
+    double expect = 0.0;
+    if (u == "collective") expect = dof == "rotating_nonrotating_1.x2" ? -0.2 : 0.0;
+    if (u == "cyclic_cos") expect = dof == "rotating_nonrotating_1.x3" ? std::sin(psi) : dof == "rotating_nonrotating_1.x4" ? std::cos(psi) : 0.0;
+    if (u == "cyclic_sin") expect = dof == "rotating_nonrotating_1.x3" ? -std::cos(psi) : dof == "rotating_nonrotating_1.x4" ? std::sin(psi) : 0.0;
+    worst = std::max(worst, std::abs(m.number(row, "value") - expect));
+    ++entries;
+  }
+  CHECK(entries >= 12 * 5);
+  CHECK(worst < 1e-9);  // R linear in u: central-difference round-off eps |R| / h only
+  WARN("swashplate: dR/du along the revolution, worst entry error " << worst);
 }
