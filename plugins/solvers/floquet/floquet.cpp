@@ -14,7 +14,8 @@
 // y0 -= (Phi(T) - I)^-1 (y(T) - y0) (Phi(T) is the exact derivative of the RK4 map). Models with
 // algebraic DOFs are condensed about a held equilibrium or, when the base moves, along it by
 // coordinate partitioning (rk::linear::Linearised); the base solution at the sample times is
-// written to <prefix>base.csv whenever it is integrated.
+// written to <prefix>base.csv whenever it is integrated. A start made periodic by the shooting is
+// left as the pipeline state.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -160,6 +161,9 @@ class Floquet final : public rk::Analysis {
       spdlog::debug("floquet shooting iteration {}: |y(T) - y(0)| = {:.3g} before the update", shots, gap_of(I));
       I = integrate(L, y0, s0.time, period_, steps, samples);
     }
+    // The periodic start the shooting found becomes the pipeline state (for a following linearize
+    // with base = "integrated", or a transient from the orbit).
+    if (shots > 0 && !I.base.empty()) ctx.state() = I.base.front();
     double error = -1.0;
     if (p_.flag("error_estimate")) {
       Linearised L2(sys, s0, numerical, p_.real("relative_step"), p_.real("absolute_step"), period_);

@@ -176,7 +176,11 @@ TEST_CASE("moving base, index 1: a forced mass through a massless node equals th
           "[[elements]]\ntype = \"spring\"\nnodes = [\"a\"]\nk = {:.17g}\n[[elements]]\ntype = \"load_history\"\nnode = \"a\"\n"
           "shape = \"harmonic\"\namplitude = {:.17g}\nomega = {}\n",
           k1 * k2 / (k1 + k2), F * k1 / (k1 + k2), W);
-    return t + fmt::format("[[analyses]]\ntype = \"floquet\"\nperiod = {:.17g}\nsteps = 256\nsamples = 16\nshooting_iterations = 10\n", 2 * pi / W);
+    // The second floquet starts from the state the first one's shooting left: already periodic.
+    return t + fmt::format(
+                   "[[analyses]]\ntype = \"floquet\"\nperiod = {0:.17g}\nsteps = 256\nsamples = 16\nshooting_iterations = 10\n"
+                   "[[analyses]]\ntype = \"floquet\"\nprefix = \"again_\"\nperiod = {0:.17g}\nsteps = 256\nsamples = 16\n",
+                   2 * pi / W);
   };
   rk::testing::Session s;
   const auto a_out = s.run(model(true), "massless"), b_out = s.run(model(false), "series");
@@ -188,6 +192,8 @@ TEST_CASE("moving base, index 1: a forced mass through a massless node equals th
     orbit = std::max({orbit, std::abs(a - B.at({j, "a.q"})[0]), std::abs(A.at({j, "a.q"})[1] - B.at({j, "a.q"})[1]) / W});
     node = std::max(node, std::abs(A.at({j, "b.q"})[0] - (k1 * a + F * std::cos(W * t)) / (k1 + k2)));
   }
+  // The shooting's periodic start was left in the pipeline: the next floquet closes without shooting.
+  CHECK(read_csv(a_out / "again_summary.csv").number(0, "base_periodicity_error") < 1e-9);
   REQUIRE(amplitude > 0.2);  // 3 k3 a^2 ~ 2.3 k at the peak (a = 0.238 m): strongly nonlinear
   const double gap = worst_gap(multipliers(read_csv(a_out / "floquet_multipliers.csv")), multipliers(read_csv(b_out / "floquet_multipliers.csv")));
   WARN(fmt::format("index 1 moving base: amplitude {:.4f} m, orbit gap {:.2e} m, massless node vs closed form {:.2e} m, multiplier gap {:.2e}",
