@@ -380,6 +380,37 @@ TEST_CASE("free_wake: transition, the core-radius continuation finds the periodi
   CHECK(worst < 1e-8);
 }
 
+// Forward flight with the inboard and shed wake (the analysis, coarse: 12 steps, 1 free + 2 far
+// turns; linear loading on 2 panels, one inboard trailer free over 30 deg; g1s = 0.2, so every
+// step sheds): Newton converges to the periodic wake; the disk-average inflow is within 15% of
+// Glauert (measured -9.2%: the unloaded root, the shorter wake than the uniform test's (-3.1%)
+// and the load moved outboard, where the upwash outside the tip vortex weighs most) and the wake
+// skew within 1.5 deg of momentum theory (measured +0.85 deg).
+TEST_CASE("free_wake_forward with linear loading and a first-harmonic circulation converges") {
+  rk::testing::Session session;
+  auto out = session.run(R"(
+[[analyses]]
+type = "free_wake_forward"
+ct = 0.006
+mu = 0.2
+free_turns = 1.0
+far_turns = 2.0
+steps_per_rev = 12
+loading = "linear"
+panels = 2
+inboard_free_deg = 30.0
+gamma_1s = 0.2
+threads = 2
+)");
+  auto sum = rk::testing::read_csv(out / "free_wake_forward_summary.csv");
+  CHECK(sum.number(0, "rms_residual") < 1e-10);
+  CHECK(sum.number(0, "periodicity_residual") < 1e-10);
+  const double ratio = sum.number(0, "mean_over_glauert"), chi = sum.number(0, "chi_wake_deg"), chi_m = sum.number(0, "chi_momentum_deg");
+  INFO("disk-average inflow / Glauert " << ratio << ", wake skew " << chi << " deg, momentum " << chi_m << " deg");
+  CHECK(std::abs(ratio - 1.0) < 0.15);
+  CHECK(std::abs(chi - chi_m) < 1.5);
+}
+
 // Non-convergence is a SolverError naming the condition and where the residual is largest.
 TEST_CASE("free_wake inflow model: non-convergence names the condition and the worst marker") {
   rk::inflow_test::Library lib(ROTORKIT_PLUGIN_FILE);
