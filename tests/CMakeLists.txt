@@ -1,8 +1,4 @@
 # Kernel, CLI, loader and validation tests. Plugin-specific tests live beside each plugin.
-if(NOT TARGET rotorkit_catch_main)
-  add_library(rotorkit_catch_main OBJECT ${ROTORKIT_CATCH_MAIN_SOURCE})
-  target_link_libraries(rotorkit_catch_main PUBLIC Catch2::Catch2)
-endif()
 
 # Test-local plugins for the loader's failure paths. They are built outside lib/rotorkit/ so the
 # default plugin search never sees them.
@@ -13,8 +9,7 @@ foreach(p no_descriptor bad_abi duplicate_spring throwing_factory)
   set_target_properties(test_plugin_${p} PROPERTIES PREFIX "lib" OUTPUT_NAME ${p} LIBRARY_OUTPUT_DIRECTORY ${bad_plugin_dir})
 endforeach()
 
-add_executable(test_kernel test_params.cpp test_constraints.cpp test_validation_structures.cpp test_cli.cpp test_rotor.cpp $<TARGET_OBJECTS:rotorkit_catch_main>)
-target_link_libraries(test_kernel PRIVATE rotorkit::kernel Catch2::Catch2)
+rotorkit_add_test_executable(test_kernel test_params.cpp test_constraints.cpp test_validation_structures.cpp test_cli.cpp test_rotor.cpp)
 target_compile_definitions(test_kernel PRIVATE ROTORKIT_CLI="$<TARGET_FILE:rotorkit_cli>" ROTORKIT_BAD_PLUGIN_DIR="${bad_plugin_dir}"
                                                ROTORKIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_kernel rotorkit_cli test_plugin_no_descriptor test_plugin_bad_abi test_plugin_duplicate_spring test_plugin_throwing_factory)
@@ -32,8 +27,7 @@ if(ROTORKIT_SANITIZE)
 endif()
 
 # Regression tests of the section-driver cases in examples/airfoil (and the OpenFAST UA2 comparison).
-add_executable(test_airfoil_examples test_airfoil_examples.cpp $<TARGET_OBJECTS:rotorkit_catch_main>)
-target_link_libraries(test_airfoil_examples PRIVATE rotorkit::kernel Catch2::Catch2)
+rotorkit_add_test_executable(test_airfoil_examples test_airfoil_examples.cpp)
 target_compile_definitions(test_airfoil_examples PRIVATE ROTORKIT_CLI="$<TARGET_FILE:rotorkit_cli>" ROTORKIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_airfoil_examples rotorkit_cli)
 foreach(p simple_airloads table_airloads linear_unsteady leishman_beddoes)
@@ -45,8 +39,7 @@ add_test(NAME airfoil.examples COMMAND test_airfoil_examples)
 
 # Rotor examples (rotating_beam, articulated_rotor) against stored references, and the
 # articulated-blade validation with nonlinear_beam on hinges.
-add_executable(test_rotor_examples test_rotor_examples.cpp $<TARGET_OBJECTS:rotorkit_catch_main>)
-target_link_libraries(test_rotor_examples PRIVATE rotorkit::kernel Catch2::Catch2)
+rotorkit_add_test_executable(test_rotor_examples test_rotor_examples.cpp)
 target_compile_definitions(test_rotor_examples PRIVATE ROTORKIT_CLI="$<TARGET_FILE:rotorkit_cli>" ROTORKIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_rotor_examples rotorkit_cli ${_all_plugins})
 add_test(NAME rotor.examples COMMAND test_rotor_examples)

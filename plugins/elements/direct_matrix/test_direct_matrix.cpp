@@ -17,6 +17,14 @@ namespace {
 
 using rk::testing::Csv;
 
+// The reference computations use dynamic-size matrices only: every fixed size (3x3, 4x4, 8x8)
+// instantiates Eigen's decompositions anew, which cost ~25 s of compile CPU in this file.
+Eigen::VectorXd vec(std::initializer_list<double> v) {
+  Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
+  std::copy(v.begin(), v.end(), out.data());
+  return out;
+}
+
 double value_at(const Csv& csv, const std::string& node, const std::string& col) {
   for (std::size_t r = 0; r < csv.rows.size(); ++r)
     if (csv.text(r, "node") == node) return csv.number(r, col);
@@ -100,14 +108,14 @@ TEST_CASE("DMIG punch file: stiffness, mass and load read from small, large and 
   rk::testing::Session session;
   write(session.folder() / "airframe.pch", punch);
   auto out = session.run(dmig_model("airframe.pch"));
-  Eigen::Matrix3d K, M;  // order: 101.ux, 101.uz, 102.uz
+  Eigen::MatrixXd K(3, 3), M(3, 3);  // order: 101.ux, 101.uz, 102.uz
   K << 2e5, -5e4, 0, -5e4, 3e5, -1e5, 0, -1e5, 1.5e5;
   M << 4, 0, 0, 0, 4, 0.5, 0, 0.5, 2;
-  const Eigen::Vector3d P(100, 0, -250), u = K.lu().solve(P);
+  const Eigen::VectorXd P = vec({100, 0, -250}), u = K.lu().solve(P);
   auto disp = rk::testing::read_csv(out / "displacements.csv");
-  const Eigen::Vector3d got(value_at(disp, "g101", "ux"), value_at(disp, "g101", "uz"), value_at(disp, "g102", "uz"));
+  const Eigen::VectorXd got = vec({value_at(disp, "g101", "ux"), value_at(disp, "g101", "uz"), value_at(disp, "g102", "uz")});
   CHECK((got - u).norm() <= 1e-12 * u.norm());  // one 3x3 solve: round-off
-  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix3d> es(K, M);
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, M);
   auto modes = rk::testing::read_csv(out / "modes.csv");
   REQUIRE(modes.rows.size() == 3);
   for (int j = 0; j < 3; ++j) CHECK(modes.number(j, "omega_rad_per_s") == Approx(std::sqrt(es.eigenvalues()[j])).epsilon(1e-10));
@@ -226,19 +234,19 @@ dofs = ["ux", "uy", "rx", "ry", "rz"]
 // C = diag(2 zeta_j omega_j m_j, 0), K = diag(omega_j^2 m_j) + k b b^T with b = (-phi_z, 1).
 TEST_CASE("modal direct_matrix coupled by a spring to a mass reproduces the hand-assembled eigenvalues to 1e-10") {
   ModalCase c;
-  Eigen::Matrix4d K = Eigen::Matrix4d::Zero(), C = Eigen::Matrix4d::Zero(), M = Eigen::Matrix4d::Zero();
-  Eigen::Vector4d b(-c.phi_z[0], -c.phi_z[1], -c.phi_z[2], 1.0);
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(4, 4), C = Eigen::MatrixXd::Zero(4, 4), M = Eigen::MatrixXd::Zero(4, 4);
+  const Eigen::VectorXd b = vec({-c.phi_z[0], -c.phi_z[1], -c.phi_z[2], 1.0});
   for (int j = 0; j < 3; ++j) {
     const double w = 2 * std::numbers::pi * c.f[j];
     M(j, j) = c.mm[j], C(j, j) = 2 * c.zeta[j] * w * c.mm[j], K(j, j) = w * w * c.mm[j];
   }
   M(3, 3) = c.m;
   K += c.k * b * b.transpose();
-  Eigen::Matrix<double, 8, 8> A = Eigen::Matrix<double, 8, 8>::Zero();
-  A.topRightCorner<4, 4>().setIdentity();
-  A.bottomLeftCorner<4, 4>() = -M.inverse() * K;
-  A.bottomRightCorner<4, 4>() = -M.inverse() * C;
-  Eigen::EigenSolver<Eigen::Matrix<double, 8, 8>> es(A);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(8, 8);
+  A.topRightCorner(4, 4).setIdentity();
+  A.bottomLeftCorner(4, 4) = -M.inverse() * K;
+  A.bottomRightCorner(4, 4) = -M.inverse() * C;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A);
   std::vector<std::complex<double>> exact;
   for (int i = 0; i < 8; ++i)
     if (es.eigenvalues()[i].imag() > 0) exact.push_back(es.eigenvalues()[i]);
@@ -264,12 +272,12 @@ TEST_CASE("modal direct_matrix coupled by a spring to a mass reproduces the hand
 // symmetric-definite solve on a condensed 4x4 pencil: round-off).
 TEST_CASE("modal direct_matrix in the undamped eigen path: multipliers and the massless interface node condensed, frequencies exact") {
   ModalCase c;
-  Eigen::Matrix4d K = Eigen::Matrix4d::Zero(), M = Eigen::Matrix4d::Zero();
-  Eigen::Vector4d b(-c.phi_z[0], -c.phi_z[1], -c.phi_z[2], 1.0);
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(4, 4), M = Eigen::MatrixXd::Zero(4, 4);
+  const Eigen::VectorXd b = vec({-c.phi_z[0], -c.phi_z[1], -c.phi_z[2], 1.0});
   for (int j = 0; j < 3; ++j) M(j, j) = c.mm[j], K(j, j) = std::pow(2 * std::numbers::pi * c.f[j], 2) * c.mm[j];
   M(3, 3) = c.m;
   K += c.k * b * b.transpose();
-  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix4d> es(K, M);
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, M);
   rk::testing::Session session;
   auto out = session.run(modal_model(c, "[[analyses]]\ntype = \"eigen\"\n"));
   auto modes = rk::testing::read_csv(out / "modes.csv");
@@ -282,7 +290,7 @@ TEST_CASE("modal direct_matrix in the undamped eigen path: multipliers and the m
   // condensation (a = E x_d), must match the hand eigenvector's.
   auto shapes = rk::testing::read_csv(out / "mode_shapes.csv");
   for (int j = 0; j < 4; ++j) {
-    const Eigen::Vector4d v = es.eigenvectors().col(j);
+    const Eigen::VectorXd v = es.eigenvectors().col(j);
     const double attach = c.phi_z[0] * v[0] + c.phi_z[1] * v[1] + c.phi_z[2] * v[2];
     double got_attach = 0, got_mass = 0;
     for (std::size_t r = 0; r < shapes.rows.size(); ++r) {
@@ -297,11 +305,11 @@ TEST_CASE("modal direct_matrix in the undamped eigen path: multipliers and the m
 TEST_CASE("modal direct_matrix static response equals the hand-assembled solve and u = Phi eta at the interface") {
   ModalCase c;
   const double F = -900.0;
-  Eigen::Matrix4d K = Eigen::Matrix4d::Zero();
-  Eigen::Vector4d b(-c.phi_z[0], -c.phi_z[1], -c.phi_z[2], 1.0);
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(4, 4);
+  const Eigen::VectorXd b = vec({-c.phi_z[0], -c.phi_z[1], -c.phi_z[2], 1.0});
   for (int j = 0; j < 3; ++j) K(j, j) = std::pow(2 * std::numbers::pi * c.f[j], 2) * c.mm[j];
   K += c.k * b * b.transpose();
-  const Eigen::Vector4d x = K.lu().solve(Eigen::Vector4d(0, 0, 0, F));
+  const Eigen::VectorXd x = K.lu().solve(vec({0, 0, 0, F}));
   rk::testing::Session session;
   auto out = session.run(modal_model(c, fmt::format("[[elements]]\ntype = \"applied_load\"\nnode = \"mass\"\nforce = [0.0, 0.0, {}]\n"
                                                     "[[analyses]]\ntype = \"static\"\nmethod = \"linear\"\n",
