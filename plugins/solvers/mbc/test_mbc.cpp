@@ -39,85 +39,31 @@ using coleman::closed_form;
 using coleman::closed_form_growth;
 using coleman::Rotor;
 
-class GroundResonance final : public rk::System {
- public:
-  explicit GroundResonance(Rotor r) : r_(r) {
-    n_ = 2 + r.N;
-    nodes_.push_back({"hub_x", rk::NodeKind::scalar, Eigen::Vector3d::Zero(), "global"});
-    nodes_.push_back({"hub_y", rk::NodeKind::scalar, Eigen::Vector3d::Zero(), "global"});
-    for (int k = 0; k < r.N; ++k)
-      nodes_.push_back({fmt::format("b{}_lag", k + 1), rk::NodeKind::scalar, Eigen::Vector3d::Zero(), "global"});
-    for (const auto& nd : nodes_) labels_.push_back(nd.name + ".q");
-  }
-  int size() const override { return n_; }
-  const std::vector<std::string>& dof_labels() const override { return labels_; }
-  void matrices(double t, Eigen::MatrixXd& K, Eigen::MatrixXd& C, Eigen::MatrixXd& M) const {
-    K.setZero(n_, n_), C.setZero(n_, n_), M.setZero(n_, n_);
-    const double W = r_.Omega, S = r_.S;
-    M(0, 0) = M(1, 1) = r_.Mt;
-    C(0, 0) = r_.cx, C(1, 1) = r_.cy, K(0, 0) = r_.kx, K(1, 1) = r_.ky;
-    for (int k = 0; k < r_.N; ++k) {
-      const double psi = W * t + 2 * pi * k / r_.N, s = std::sin(psi), c = std::cos(psi);
+// Coleman's model as a mock System: hub_x, hub_y and the blades' lag angles b1_lag .. bN_lag, the
+// blade DOFs of rotor "main".
+rk::testing::MockSystem ground_resonance(const Rotor& r) {
+  std::vector<std::string> names = {"hub_x", "hub_y"};
+  for (int k = 0; k < r.N; ++k) names.push_back(fmt::format("b{}_lag", k + 1));
+  const int n = 2 + r.N;
+  rk::testing::MockSystem sys(names, [r, n](double t, Eigen::MatrixXd& K, Eigen::MatrixXd& C, Eigen::MatrixXd& M) {
+    K.setZero(n, n), C.setZero(n, n), M.setZero(n, n);
+    const double W = r.Omega, S = r.S;
+    M(0, 0) = M(1, 1) = r.Mt;
+    C(0, 0) = r.cx, C(1, 1) = r.cy, K(0, 0) = r.kx, K(1, 1) = r.ky;
+    for (int k = 0; k < r.N; ++k) {
+      const double psi = W * t + 2 * pi * k / r.N, s = std::sin(psi), c = std::cos(psi);
       const int b = 2 + k;
       M(0, b) = M(b, 0) = -S * s, C(0, b) = -2 * W * S * c, K(0, b) = W * W * S * s;
       M(1, b) = M(b, 1) = S * c, C(1, b) = -2 * W * S * s, K(1, b) = -W * W * S * c;
-      M(b, b) = r_.I, C(b, b) = r_.cz, K(b, b) = r_.Kp();
+      M(b, b) = r.I, C(b, b) = r.cz, K(b, b) = r.Kp();
     }
-  }
-  void residual(const rk::SystemState& s, Eigen::VectorXd& R) const override {
-    Eigen::MatrixXd K, C, M;
-    matrices(s.time, K, C, M);
-    R = M * s.qdd + C * s.qd + K * s.q;
-  }
-  void jacobians(const rk::SystemState& s, Eigen::VectorXd& R, rk::SystemJacobians& J) const override {
-    Eigen::MatrixXd K, C, M;
-    matrices(s.time, K, C, M);
-    R = M * s.qdd + C * s.qd + K * s.q;
-    J.K = K.sparseView(), J.C = C.sparseView(), J.M = M.sparseView();
-  }
-  Eigen::VectorXd expand(const Eigen::VectorXd& q, bool) const override { return q; }
-  const std::vector<rk::NodeInfo>& nodes() const override { return nodes_; }
-  int full_index(int node, int) const override { return node; }
-  std::vector<std::string> elements_at(int) const override { return {}; }
-  int independent_of(int f) const override { return f; }
-  std::vector<rk::RotorInfo> rotors() const override { return {{"main", r_.N, r_.Omega, 1}}; }
-  std::vector<rk::BladeDof> blade_dofs() const override {
-    std::vector<rk::BladeDof> out;
-    for (int k = 0; k < r_.N; ++k) out.push_back({2 + k, "main", k, "lag.q"});
-    return out;
-  }
+  });
+  sys.rotor_info = {{"main", r.N, r.Omega, 1}};
+  for (int k = 0; k < r.N; ++k) sys.blade_info.push_back({2 + k, "main", k, "lag.q"});
+  return sys;
+}
 
- private:
-  Rotor r_;
-  int n_ = 0;
-  std::vector<rk::NodeInfo> nodes_;
-  std::vector<std::string> labels_;
-};
-
-struct Sink final : rk::OutputSink {
-  std::map<std::string, rk::Table> tables;
-  std::map<std::string, std::string> files;
-  void write_table(const rk::Table& t) override { tables[t.name] = t; }
-  void write_file(const std::string& name, const std::string& content) override { files[name] = content; }
-};
-
-struct Context final : rk::AnalysisContext {
-  explicit Context(const rk::System& s) : sys(s) { st.resize(s.size()); }
-  const rk::System& system() const override { return sys; }
-  rk::SystemState& state() override { return st; }
-  rk::OutputSink& output() override { return sink; }
-  void progress(const std::string&) override {}
-  const rk::System& sys;
-  rk::SystemState st;
-  Sink sink;
-};
-
-struct NoNodes final : rk::BuildContext {
-  const rk::NodeInfo& node(const std::string& n) const override { throw rk::Error("no node " + n); }
-  std::filesystem::path resolve_path(const std::string& p) const override { return p; }
-  const std::string& instance_name() const override { return name; }
-  std::string name = "test";
-};
+using rk::testing::MockContext;
 
 // The plugins (mbc and floquet from the build folder), loaded once.
 rk::Registry& registry() {
@@ -126,13 +72,6 @@ rk::Registry& registry() {
   static bool loaded = false;
   if (!loaded) loader.load_default_plugins(), loaded = true;
   return reg;
-}
-
-void run(const std::string& type, const std::map<std::string, rk::ParamValue>& values, Context& ctx) {
-  auto& reg = registry();
-  NoNodes b;
-  auto a = reg.create<rk::Analysis>(type, rk::Params::from(reg.find("analysis", type).decl.params, values), b);
-  a->run(ctx);
 }
 
 double num(const rk::Table& t, std::size_t row, const std::string& col) {
@@ -148,24 +87,6 @@ std::string text(const rk::Table& t, std::size_t row, const std::string& col) {
   return std::get<std::string>(t.rows.at(row).at(it - t.columns.begin()));
 }
 
-Eigen::MatrixXd read_mtx(const std::string& text) {
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line) && line[0] == '%') {
-  }
-  std::istringstream head(line);
-  long r = 0, c = 0, nnz = 0;
-  head >> r >> c >> nnz;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(r, c);
-  for (long k = 0; k < nnz; ++k) {
-    long i, j;
-    double v;
-    in >> i >> j >> v;
-    A(i - 1, j - 1) = v;
-  }
-  return A;
-}
-
 }  // namespace
 
 TEST_CASE("mbc passes the conformance kit (declaration)") {
@@ -178,17 +99,17 @@ TEST_CASE("MBC of Coleman's ground-resonance model gives constant coefficients e
   for (int N : {3, 4, 5}) {
     Rotor r;
     r.N = N, r.cz = 15.0, r.kz = 500.0;
-    GroundResonance sys(r);
-    Context ctx(sys);
+    const auto sys = ground_resonance(r);
+    MockContext ctx(sys);
     ctx.st.time = 0.137;  // any azimuth
-    run("mbc", {{"blade_labels", std::vector<std::string>{"lag.q=L1"}}, {"azimuths", 7L}}, ctx);
+    rk::testing::make_analysis(registry(), "mbc", {{"blade_labels", std::vector<std::string>{"lag.q=L1"}}, {"azimuths", 7L}})->run(ctx);
     INFO("N = " << N);
     const auto& co = ctx.sink.tables.at("mbc_coordinates");
     REQUIRE(static_cast<int>(co.rows.size()) == N + 2);
     // Isotropic rotor: the transformed coefficients do not depend on azimuth (round-off only).
     CHECK(num(ctx.sink.tables.at("mbc_summary"), 0, "coefficient_variation") < 1e-12);
-    const Eigen::MatrixXd K = read_mtx(ctx.sink.files.at("mbc_K.mtx")), C = read_mtx(ctx.sink.files.at("mbc_C.mtx")),
-                          M = read_mtx(ctx.sink.files.at("mbc_M.mtx"));
+    const Eigen::MatrixXd K = rk::testing::parse_mtx(ctx.sink.files.at("mbc_K.mtx")), C = rk::testing::parse_mtx(ctx.sink.files.at("mbc_C.mtx")),
+                          M = rk::testing::parse_mtx(ctx.sink.files.at("mbc_M.mtx"));
     Eigen::MatrixXd Ke, Ce, Me;
     closed_form(r, Ke, Ce, Me);
     // Coordinates: hub_x, hub_y, L1C, L1_1c, L1_1s, then L1_2c, L1_2s (N = 5) or L1D (N = 4).
@@ -220,9 +141,9 @@ TEST_CASE("MBC modes carry 2GCHAS labels: L1C L1P L1R (N = 3), L1C L1D L1P L1R (
     Rotor r;
     // A heavy, anisotropic hub (weak hub-lag coupling, distinct x and y modes at 6 and 7 rad/s).
     r.N = N, r.Omega = 30.0, r.cz = 15.0, r.Mt = 1e5, r.kx = 36e5, r.ky = 49e5;
-    GroundResonance sys(r);
-    Context ctx(sys);
-    run("mbc", {{"blade_labels", std::vector<std::string>{"lag.q=L1"}}}, ctx);
+    const auto sys = ground_resonance(r);
+    MockContext ctx(sys);
+    rk::testing::make_analysis(registry(), "mbc", {{"blade_labels", std::vector<std::string>{"lag.q=L1"}}})->run(ctx);
     const auto& m = ctx.sink.tables.at("mbc_modes");
     std::set<std::string> got;
     std::map<std::string, double> freq;
@@ -274,9 +195,9 @@ TEST_CASE(
   for (double W : {lo - 0.05, 0.5 * (lo + hi), hi + 0.05}) {
     Rotor x = r;
     x.Omega = W;
-    GroundResonance sys(x);
-    Context ctx(sys);
-    run("mbc", {{"blade_labels", std::vector<std::string>{"lag.q=L1"}}}, ctx);
+    const auto sys = ground_resonance(x);
+    MockContext ctx(sys);
+    rk::testing::make_analysis(registry(), "mbc", {{"blade_labels", std::vector<std::string>{"lag.q=L1"}}})->run(ctx);
     const auto& m = ctx.sink.tables.at("mbc_modes");
     double worst = -1e300;
     std::string worst_label;
@@ -288,8 +209,8 @@ TEST_CASE(
     if (worst > 0) CHECK(worst_label == "L1R");
     // Floquet on the untransformed (blade-coordinate, periodic) system: exponents agree with MBC
     // + eigen, real parts directly, frequencies modulo Omega (the Floquet ambiguity).
-    Context fctx(sys);
-    run("floquet", {{"rotor_speed", W}, {"steps", 1024L}, {"samples", 64L}, {"error_estimate", false}}, fctx);
+    MockContext fctx(sys);
+    rk::testing::make_analysis(registry(), "floquet", {{"rotor_speed", W}, {"steps", 1024L}, {"samples", 64L}, {"error_estimate", false}})->run(fctx);
     const auto& f = fctx.sink.tables.at("floquet_modes");
     double worst_gap = 0.0;
     REQUIRE(f.rows.size() == m.rows.size());
@@ -321,9 +242,9 @@ TEST_CASE("across rotor speed, MBC + eigen has an unstable mode exactly inside t
   for (int i = 0; i <= 48; ++i) {
     Rotor x = r;
     x.Omega = 4.0 + 0.25 * i;
-    GroundResonance sys(x);
-    Context ctx(sys);
-    run("mbc", {{"blade_labels", std::vector<std::string>{"lag.q=L1"}}}, ctx);
+    const auto sys = ground_resonance(x);
+    MockContext ctx(sys);
+    rk::testing::make_analysis(registry(), "mbc", {{"blade_labels", std::vector<std::string>{"lag.q=L1"}}})->run(ctx);
     const auto& m = ctx.sink.tables.at("mbc_modes");
     INFO("Omega = " << x.Omega);
     int unstable = 0;
