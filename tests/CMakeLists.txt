@@ -28,7 +28,9 @@ endif()
 
 # Regression tests of the section-driver cases in examples/airfoil (and the OpenFAST UA2 comparison).
 rotorkit_add_test_executable(test_airfoil_examples test_airfoil_examples.cpp)
-target_compile_definitions(test_airfoil_examples PRIVATE ROTORKIT_CLI="$<TARGET_FILE:rotorkit_cli>" ROTORKIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# The UA2 comparison plots are written to <build>/tests/plots.
+target_compile_definitions(test_airfoil_examples PRIVATE ROTORKIT_CLI="$<TARGET_FILE:rotorkit_cli>" ROTORKIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                         ROTORKIT_PLOT_DIR="${CMAKE_CURRENT_BINARY_DIR}/plots")
 add_dependencies(test_airfoil_examples rotorkit_cli)
 foreach(p simple_airloads table_airloads linear_unsteady leishman_beddoes)
   if(TARGET ${p})

@@ -151,9 +151,13 @@ void compare_with_openfast(const std::string& case_name, const std::vector<PeerM
     CHECK(rms[1] < bound[1]);
     CHECK(rms[2] < bound[2]);
   }
-  std::ofstream(plot_prefix + "_cl.svg") << plots[0].svg();
-  std::ofstream(plot_prefix + "_cd.svg") << plots[1].svg();
-  std::ofstream(plot_prefix + "_cm.svg") << plots[2].svg();
+  // The plots (copied into docs/validation as aero_ua2*.svg) go to the build tree, not the working directory.
+  const fs::path plot_dir = ROTORKIT_PLOT_DIR;
+  fs::create_directories(plot_dir);
+  std::ofstream(plot_dir / (plot_prefix + "_cl.svg")) << plots[0].svg();
+  std::ofstream(plot_dir / (plot_prefix + "_cd.svg")) << plots[1].svg();
+  std::ofstream(plot_dir / (plot_prefix + "_cm.svg")) << plots[2].svg();
+  REQUIRE(fs::exists(plot_dir / (plot_prefix + "_cm.svg")));
 }
 }  // namespace
 
