@@ -201,7 +201,7 @@ class Linearize final : public rk::Analysis {
     const double h = period_ / static_cast<double>(N * substeps);
     for (long k = 0; k < N; ++k) {
       const double tk = t0 + period_ * static_cast<double>(k) / static_cast<double>(N);
-      if (integrated && !base->condensed()) {
+      if (integrated && base->integrated()) {
         base->evaluate(y, tk, rate, A_unused);
         s = base->state();  // a copy of the pipeline state (load scale included) at y(t_k)
         for (int i = 0; i < n; ++i)
@@ -225,7 +225,7 @@ class Linearize final : public rk::Analysis {
       const double scale = norm(J.back().K) * std::max(vnorm(s.q), abs) + norm(J.back().C) * std::max(vnorm(s.qd), abs) +
                            norm(J.back().M) * std::max(vnorm(s.qdd), abs);
       const double r = vnorm(R);
-      if (integrated && !base->condensed()) {
+      if (integrated && base->integrated()) {
         // The next step's base state: RK4 over the substeps.
         Eigen::VectorXd r1, r2, r3, r4;
         for (long j = 0; j < substeps; ++j) {
@@ -248,7 +248,7 @@ class Linearize final : public rk::Analysis {
                         s.time, r, labels[worst], scale));
       }
     }
-    if (integrated && !base->condensed()) {
+    if (integrated && base->integrated()) {
       const double gap = (y - y_start).cwiseAbs().maxCoeff() / std::max(y_start.cwiseAbs().maxCoeff(), 1.0);
       if (gap > p_.real("periodicity_tolerance"))
         throw rk::SolverError(fmt::format(

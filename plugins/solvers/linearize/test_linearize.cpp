@@ -571,3 +571,79 @@ TEST_CASE("controls: along a period dR/du is written at every step and averaged"
   CHECK(rows == 4);
   CHECK(read_csv(out / "Bu_average.csv").number(1, "command") == Approx(200.0).epsilon(1e-10));
 }
+
+TEST_CASE("base = integrated with an algebraic DOF: a forced mass through a massless node, on the orbit floquet's shooting leaves") {
+  // m a'' + c a' + k3 a^3 + k1 (a - b) = 0 and k1 (b - a) + k2 b = F cos W t with b massless: the
+  // base is integrated by coordinate partitioning (b solved at every stage), so at each step
+  // b = (k1 a + F cos W t) / (k1 + k2) and K_aa = k1 + 3 k3 a^2, K_ab = -k1, K_bb = k1 + k2.
+  const double m = 2.0, c = 0.6, k1 = 300.0, k2 = 100.0, k3 = 1000.0, F = 20.0, W = 5.0, T = 2 * std::numbers::pi / W;
+  rk::testing::Session s;
+  const auto out = s.run(fmt::format(R"(
+[[nodes]]
+name = "a"
+kind = "scalar"
+[[nodes]]
+name = "b"
+kind = "scalar"
+[[elements]]
+type = "rigid_body_mass"
+node = "a"
+mass = {}
+[[elements]]
+type = "damper"
+nodes = ["a"]
+c = {}
+[[elements]]
+type = "nonlinear_spring"
+nodes = ["a"]
+coefficients = [0.0, 0.0, {}]
+[[elements]]
+type = "spring"
+nodes = ["a", "b"]
+k = {}
+[[elements]]
+type = "spring"
+nodes = ["b"]
+k = {}
+[[elements]]
+type = "load_history"
+node = "b"
+shape = "harmonic"
+amplitude = {}
+omega = {}
+[[analyses]]
+type = "floquet"
+period = {:.17g}
+steps = 256
+samples = 16
+shooting_iterations = 10
+[[analyses]]
+type = "linearize"
+along = "period"
+period = {:.17g}
+steps = 16
+base = "integrated"
+substeps = 16
+state_space = false
+format = "csv"
+)",
+                                     m, c, k3, k1, k2, F, W, T, T),
+                         "massless_orbit");
+  const auto e = periodic_entries(read_csv(out / "periodic_matrices.csv"));
+  const auto base = read_csv(out / "periodic_base.csv");
+  std::map<std::pair<long, std::string>, double> q;
+  for (std::size_t r = 0; r < base.rows.size(); ++r) q[{std::lround(base.number(r, "step")), base.text(r, "dof")}] = base.number(r, "q");
+  double worst_b = 0.0, worst_k = 0.0, amplitude = 0.0;
+  for (long k = 0; k < 16; ++k) {
+    const double a = q.at({k, "a.q"}), t = T * static_cast<double>(k) / 16;
+    amplitude = std::max(amplitude, std::abs(a));
+    worst_b = std::max(worst_b, std::abs(q.at({k, "b.q"}) - (k1 * a + F * std::cos(W * t)) / (k1 + k2)));
+    worst_k = std::max(worst_k, std::abs(e.at("K:a.q:a.q")[k] - (k1 + 3 * k3 * a * a)) / (k1 + 3 * k3 * 0.0625));
+    CHECK(e.at("K:a.q:b.q")[k] == Approx(-k1).epsilon(1e-8));
+    CHECK(e.at("K:b.q:b.q")[k] == Approx(k1 + k2).epsilon(1e-8));
+  }
+  REQUIRE(amplitude > 0.2);  // 3 k3 a^2 ~ 2.3 k at the peak: strongly nonlinear
+  WARN(fmt::format("linearize on a massless-node orbit: b vs closed form {:.2e} m, K_aa vs k1 + 3 k3 a^2 {:.2e} relative", worst_b, worst_k));
+  CHECK(worst_b < 1e-12);  // the position level is solved by Newton to round-off at every stage
+  CHECK(worst_k < 1e-7);   // central differences of a cubic law (truncation k3 h^2, round-off eps |R| / h)
+}
