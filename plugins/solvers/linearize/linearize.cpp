@@ -131,7 +131,8 @@ class Linearize final : public rk::Analysis {
     Eigen::MatrixXd G;
     if (controlled) {
       G = rk::linear::control_jacobian(sys, s, p_.real("relative_step"), p_.real("control_step"));
-      rk::linear::write_matrix(ctx.output(), pre + "Ru", G, fmt, rk::linear::control_names(sys), "dR/du (rows: DOFs, columns: controls) " + where);
+      rk::linear::write_matrix(ctx.output(), pre + "Ru", G, fmt, rk::linear::control_names(sys), "dR/du (rows: DOFs, columns: controls) " + where,
+                               labels);
       write_controls(ctx);
     }
     rk::Table dofs{pre + "linear_dofs", {"index", "label"}, {}};
@@ -155,11 +156,12 @@ class Linearize final : public rk::Analysis {
       states.add({static_cast<long>(k + 1), state_labels.back()});
     }
     rk::linear::write_matrix(ctx.output(), pre + "A" + suffix, ss.A, fmt, state_labels, "y' = A y + B f " + where);
-    rk::linear::write_matrix(ctx.output(), pre + "B" + suffix, ss.B, fmt, state_labels, "y' = A y + B f " + where);
+    rk::linear::write_matrix(ctx.output(), pre + "B" + suffix, ss.B, fmt, labels, "y' = A y + B f (rows: states, columns: DOF forces) " + where,
+                             state_labels);
     if (G) {
       const Eigen::MatrixXd Bu = -ss.B * *G;
       rk::linear::write_matrix(ctx.output(), pre + "Bu" + suffix, Bu, fmt, rk::linear::control_names(ctx.system()),
-                               "y' = A y + B f + Bu du (rows: states, columns: controls) " + where);
+                               "y' = A y + B f + Bu du (rows: states, columns: controls) " + where, state_labels);
     }
     ctx.output().write_table(states);
   }
@@ -300,7 +302,8 @@ class Linearize final : public rk::Analysis {
     rk::linear::write_matrix(ctx.output(), pre + "C_average", avg.C, fmt, labels, "dR/dq' " + where);
     rk::linear::write_matrix(ctx.output(), pre + "M_average", avg.M, fmt, labels, "dR/dq'' " + where);
     if (controlled) {
-      rk::linear::write_matrix(ctx.output(), pre + "Ru_average", G_avg, fmt, controls, "dR/du (rows: DOFs, columns: controls) " + where);
+      rk::linear::write_matrix(ctx.output(), pre + "Ru_average", G_avg, fmt, controls, "dR/du (rows: DOFs, columns: controls) " + where,
+                               labels);
       write_controls(ctx);
     }
     rk::Table dofs{pre + "linear_dofs", {"index", "label"}, {}};

@@ -522,13 +522,16 @@ inline std::string matrix_market(const Eigen::MatrixXd& A, const std::string& co
   return out;
 }
 
-inline std::string matrix_csv(const Eigen::MatrixXd& A, const std::vector<std::string>& column_labels) {
+// Rows are labelled by `row_labels`, or by the column labels when A is square and none are given.
+inline std::string matrix_csv(const Eigen::MatrixXd& A, const std::vector<std::string>& column_labels,
+                              const std::vector<std::string>& row_labels = {}) {
   std::string out = "row";
   for (Eigen::Index j = 0; j < A.cols(); ++j)
     out += "," + (j < static_cast<Eigen::Index>(column_labels.size()) ? column_labels[j] : fmt::format("c{}", j + 1));
   out += "\n";
   for (Eigen::Index i = 0; i < A.rows(); ++i) {
-    out += i < static_cast<Eigen::Index>(column_labels.size()) && A.rows() == A.cols() ? column_labels[i] : fmt::format("r{}", i + 1);
+    const auto& rows = row_labels.empty() && A.rows() == A.cols() ? column_labels : row_labels;
+    out += i < static_cast<Eigen::Index>(rows.size()) ? rows[i] : fmt::format("r{}", i + 1);
     for (Eigen::Index j = 0; j < A.cols(); ++j) out += fmt::format(",{:.17g}", A(i, j));
     out += "\n";
   }
@@ -537,9 +540,10 @@ inline std::string matrix_csv(const Eigen::MatrixXd& A, const std::vector<std::s
 
 // Write one matrix as NAME.mtx or NAME.csv (format "matrix_market" or "csv").
 inline void write_matrix(OutputSink& out, const std::string& name, const Eigen::MatrixXd& A, const std::string& format,
-                         const std::vector<std::string>& labels, const std::string& comment = {}) {
+                         const std::vector<std::string>& labels, const std::string& comment = {},
+                         const std::vector<std::string>& row_labels = {}) {
   if (format == "csv")
-    out.write_file(name + ".csv", matrix_csv(A, labels));
+    out.write_file(name + ".csv", matrix_csv(A, labels, row_labels));
   else
     out.write_file(name + ".mtx", matrix_market(A, comment));
 }
