@@ -3,7 +3,16 @@
 // in equal load steps, each converged on residual and increment. At the equilibrium, the
 // reactions at prescribed DOFs are the full residual there (R_full = f_int - s f_ext: the force
 // the support applies to the structure).
+//
+// Convergence of a load step: |R| <= tol * max(|R0|, F) and |dq| <= tol * max(|q|, l_min), with
+// R0 the residual at the start of the step, F = max_i sum_j |K_ij| l_j the model's force scale
+// (the force that moves every DOF by its length l_j: a translation the model's size, a rotation
+// 1 rad, a scalar DOF one unit of it) and l_min the smallest of those lengths. The floors matter
+// when the step starts at an equilibrium: R0 is then round-off (a balanced rotor's centrifugal
+// pulls cancel to ~1e-16 of themselves) and no iteration can reduce it by a factor tol.
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 #include <rotorkit/analysis.hpp>
@@ -22,7 +31,7 @@ class Static final : public rk::Analysis {
             .def(std::string("newton")),
         rk::integer("load_steps", "1", "number of equal load increments (newton)").min(1).def(1L),
         rk::integer("max_iterations", "1", "Newton iterations allowed per load step").min(1).def(50L),
-        rk::real("tolerance", "1", "convergence: |R| <= tol * load scale and |dq| <= tol * |q|").positive().def(1e-10),
+        rk::real("tolerance", "1", "convergence: |R| <= tol * max(|R0|, model force scale) and |dq| <= tol * max(|q|, smallest DOF length)").positive().def(1e-10),
     };
   }
 
@@ -38,12 +47,16 @@ class Static final : public rk::Analysis {
     Eigen::VectorXd R;
     rk::SystemJacobians J;
     const long steps = newton_ ? steps_ : 1;
+    const Eigen::VectorXd lengths = dof_lengths(sys);
+    double length_floor = 0.0;  // the smallest DOF length
+    for (double l : lengths)
+      if (l > 0 && (length_floor == 0 || l < length_floor)) length_floor = l;
     for (long step = 1; step <= steps; ++step) {
       st.load_scale = static_cast<double>(step) / steps;
-      // Force scale for the residual test: the external loads at this step (R at q = 0 without
-      // internal forces is not available in general, so use |R| at the start of the step).
+      // Force scale for the residual test: the residual at the start of the step (the load
+      // increment), at least the model's force scale F (see the top of the file).
       sys.jacobians(st, R, J);
-      const double scale = std::max(R.lpNorm<Eigen::Infinity>(), 1e-12);
+      const double scale = std::max(R.lpNorm<Eigen::Infinity>(), force_scale(J.K, lengths));
       bool converged = false;
       for (long it = 1; it <= (newton_ ? max_it_ : 1); ++it) {
         if (it > 1) sys.jacobians(st, R, J);
@@ -55,7 +68,7 @@ class Static final : public rk::Analysis {
         const double rnorm = R.lpNorm<Eigen::Infinity>(), dnorm = dq.lpNorm<Eigen::Infinity>();
         ctx.progress(fmt::format("static: load step {}/{}, iteration {}: |R| = {:.3e}, |dq| = {:.3e}", step, steps, it, rnorm, dnorm));
         if (!newton_) break;
-        if (rnorm <= tol_ * scale && dnorm <= tol_ * std::max(st.q.lpNorm<Eigen::Infinity>(), 1e-12)) {
+        if (rnorm <= tol_ * scale && dnorm <= tol_ * std::max(st.q.lpNorm<Eigen::Infinity>(), length_floor)) {
           converged = true;
           break;
         }
@@ -73,6 +86,32 @@ class Static final : public rk::Analysis {
   }
 
  private:
+  // Length of each independent DOF: a translation's is the model's size (the diagonal of the box
+  // around the node positions), a rotation's 1 rad, a scalar DOF's one unit of it; DOFs on no
+  // node (element-internal DOFs, multipliers) have none (0).
+  static Eigen::VectorXd dof_lengths(const rk::System& sys) {
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (const auto& node : sys.nodes()) lo = lo.cwiseMin(node.position), hi = hi.cwiseMax(node.position);
+    const double size = sys.nodes().empty() ? 0.0 : (hi - lo).norm();
+    Eigen::VectorXd l = Eigen::VectorXd::Zero(sys.size());
+    for (int n = 0; n < static_cast<int>(sys.nodes().size()); ++n) {
+      const rk::NodeKind kind = sys.nodes()[n].kind;
+      for (int d = 0; d < rk::dof_count(kind); ++d) {
+        const int i = sys.independent_of(sys.full_index(n, d));
+        if (i >= 0) l[i] = std::max(l[i], kind == rk::NodeKind::six_dof && d < 3 ? size : 1.0);
+      }
+    }
+    return l;
+  }
+
+  // F = max_i sum_j |K_ij| l_j.
+  static double force_scale(const rk::SparseMatrix& K, const Eigen::VectorXd& lengths) {
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(K.rows());
+    for (int j = 0; j < K.outerSize(); ++j)
+      for (rk::SparseMatrix::InnerIterator it(K, j); it; ++it) f[it.row()] += std::abs(it.value()) * lengths[it.col()];
+    return f.size() ? f.maxCoeff() : 0.0;
+  }
+
   [[noreturn]] static void fail_singular(const rk::System& sys, const rk::SparseMatrix& K) {
     if (K.rows() > 3000)
       throw rk::SolverError(fmt::format("the stiffness matrix ({} DOFs) is singular: some DOFs carry no stiffness (add constraints or springs)", K.rows()));

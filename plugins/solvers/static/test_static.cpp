@@ -1,5 +1,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
@@ -116,4 +119,34 @@ type = "static"
 )");
   CHECK(std::filesystem::exists(out / "scalar_displacements.csv"));
   CHECK(!std::filesystem::exists(out / "reactions.csv"));
+}
+
+// Starting at an exact equilibrium whose residual is round-off: the ground-resonance rotor of
+// examples/ground_resonance (rigid lag-hinged blades on a hub, no loads) with 3 and 5 blades. At
+// the zero state the blades' centrifugal pulls on the hub (S Omega^2 = 2000 N each) cancel only to
+// round-off, |R0| ~ 5e-13 N, and every Newton iterate stays at that level; a test relative to |R0|
+// alone never passed (50 iterations, "did not converge"). With the floor tol * F (F = sum |K_ij| l_j
+// ~ 2e3 here) it converges, and the equilibrium is the zero state to round-off: |q| <= 1e-12
+// (m at the mast, rad at the hinges; the round-off response is ~5e-16).
+TEST_CASE("static converges when it starts at an exact equilibrium with a round-off residual (balanced 3- and 5-bladed rotor)") {
+  std::ifstream in(std::filesystem::path(ROTORKIT_SOURCE_DIR) / "../../../examples/ground_resonance/ground_resonance.toml");
+  REQUIRE(in);
+  std::stringstream buf;
+  buf << in.rdbuf();
+  const std::string example = buf.str();
+  REQUIRE(example.find("blades = 4") != std::string::npos);
+  for (int N : {3, 5}) {
+    INFO(N << " blades");
+    std::string model = example.substr(0, example.find("[[analyses]]")) + "[[analyses]]\ntype = \"static\"\n";
+    model.replace(model.find("blades = 4"), 10, fmt::format("blades = {}", N));
+    rk::testing::Session session;
+    std::filesystem::path out;
+    REQUIRE_NOTHROW(out = session.run(model));
+    const auto mast = rk::testing::read_csv(out / "displacements.csv");
+    for (std::size_t r = 0; r < mast.rows.size(); ++r)
+      for (const char* c : {"ux", "uy", "uz", "rx", "ry", "rz"}) CHECK(std::abs(mast.number(r, c)) <= 1e-12);
+    const auto lag = rk::testing::read_csv(out / "scalar_displacements.csv");
+    REQUIRE(static_cast<int>(lag.rows.size()) == N);
+    for (std::size_t r = 0; r < lag.rows.size(); ++r) CHECK(std::abs(lag.number(r, "q")) <= 1e-12);
+  }
 }
