@@ -6,6 +6,9 @@
 get_filename_component(_rotorkit_sdk_cmake_dir "${CMAKE_CURRENT_LIST_FILE}" DIRECTORY)
 set(ROTORKIT_CATCH_MAIN_SOURCE "${_rotorkit_sdk_cmake_dir}/catch_main.cpp" CACHE INTERNAL "")
 
+# A plugin project built against an installed Rotorkit builds its tests (Catch2 and `rotorkit
+# conform`) unless told not to; in tree, the top-level option of the same name decides.
+option(ROTORKIT_BUILD_TESTS "Build the plugins' tests" ON)
 option(ROTORKIT_NO_TEST_PCH "Compile the tests without the shared precompiled Catch2 header" OFF)
 
 # The object with the one Catch2 main of all tests, and the precompiled Catch2 header every test
