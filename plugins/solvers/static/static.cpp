@@ -47,10 +47,8 @@ class Static final : public rk::Analysis {
     Eigen::VectorXd R;
     rk::SystemJacobians J;
     const long steps = newton_ ? steps_ : 1;
-    const Eigen::VectorXd lengths = dof_lengths(sys);
-    double length_floor = 0.0;  // the smallest DOF length
-    for (double l : lengths)
-      if (l > 0 && (length_floor == 0 || l < length_floor)) length_floor = l;
+    const Eigen::VectorXd lengths = rk::dof_lengths(sys);
+    const double length_floor = rk::smallest_dof_length(sys);
     for (long step = 1; step <= steps; ++step) {
       st.load_scale = static_cast<double>(step) / steps;
       // Force scale for the residual test: the residual at the start of the step (the load
@@ -86,24 +84,6 @@ class Static final : public rk::Analysis {
   }
 
  private:
-  // Length of each independent DOF: a translation's is the model's size (the diagonal of the box
-  // around the node positions), a rotation's 1 rad, a scalar DOF's one unit of it; DOFs on no
-  // node (element-internal DOFs, multipliers) have none (0).
-  static Eigen::VectorXd dof_lengths(const rk::System& sys) {
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-    for (const auto& node : sys.nodes()) lo = lo.cwiseMin(node.position), hi = hi.cwiseMax(node.position);
-    const double size = sys.nodes().empty() ? 0.0 : (hi - lo).norm();
-    Eigen::VectorXd l = Eigen::VectorXd::Zero(sys.size());
-    for (int n = 0; n < static_cast<int>(sys.nodes().size()); ++n) {
-      const rk::NodeKind kind = sys.nodes()[n].kind;
-      for (int d = 0; d < rk::dof_count(kind); ++d) {
-        const int i = sys.independent_of(sys.full_index(n, d));
-        if (i >= 0) l[i] = std::max(l[i], kind == rk::NodeKind::six_dof && d < 3 ? size : 1.0);
-      }
-    }
-    return l;
-  }
-
   // F = max_i sum_j |K_ij| l_j.
   static double force_scale(const rk::SparseMatrix& K, const Eigen::VectorXd& lengths) {
     Eigen::VectorXd f = Eigen::VectorXd::Zero(K.rows());

@@ -100,7 +100,8 @@ NewtonSettings newton_from(const rk::Params& p) {
   return n;
 }
 
-Integrator::Integrator(const rk::System& sys, Scheme scheme, NewtonSettings newton) : sys_(sys), sc_(std::move(scheme)), nw_(newton) {}
+Integrator::Integrator(const rk::System& sys, Scheme scheme, NewtonSettings newton)
+    : sys_(sys), sc_(std::move(scheme)), nw_(newton), length_floor_(rk::smallest_dof_length(sys)) {}
 
 void Integrator::start(const rk::SystemState& s, bool consistent) {
   const int n = sys_.size();
@@ -264,9 +265,11 @@ bool Integrator::try_step(double h, double t1) {
       const double q_scale = std::max(inf_norm(q1), inf_norm(q1 - x_.q));
       // Converged on both tests, or the correction is at the round-off level of q (the residual,
       // computed through q'' = (q_{n+1} - ...)/(beta h^2), then has a floor ~ eps |q| |M| / (beta h^2)
-      // that a small step or a tight tolerance can put above tolerance * force scale).
+      // that a small step or a tight tolerance can put above tolerance * force scale). The round-off
+      // level is measured against |q| or, at a state near zero (a balanced rotor at rest, whose
+      // residual is round-off of the cancelling centrifugal pulls), the model's smallest DOF length.
       const double dqn = inf_norm(dq_next);
-      const bool at_round_off = dqn <= 64 * std::numeric_limits<double>::epsilon() * q_scale;
+      const bool at_round_off = dqn <= 64 * std::numeric_limits<double>::epsilon() * std::max(q_scale, length_floor_);
       if (dq_next.allFinite() && ((r <= nw_.tolerance * force_scale && dqn <= nw_.increment_tolerance * q_scale) || at_round_off)) {
         q1 += dq_next;
         mid_state(q1, h);

@@ -80,6 +80,7 @@ class Integrator {
   const rk::System& sys_;
   Scheme sc_;
   NewtonSettings nw_;
+  double length_floor_;  // the model's smallest DOF length: the round-off scale of q near zero
   rk::SystemState x_, mid_, trial_, jac_at_;  // accepted state at t_n, the evaluation point, the trial state at t_{n+1}
   std::vector<char> first_order_;   // DOF has neither mass row nor mass column: q' integrated by the trapezoidal rule
   Eigen::VectorXd cv_, ca_;          // d q'_mid / d q_{n+1}, d q''_mid / d q_{n+1} per DOF

@@ -485,3 +485,27 @@ plots = false
     CHECK(worst_exact < 2e-3);     // second-order error z^3/12 per step accumulated: ~ 1.3e-3 at most
   }
 }
+
+// A balanced rotor at rest: examples/ground_resonance (four rigid lag-hinged blades on a hub tied
+// to the mast by multipliers, no loads) from the zero state. Its residual there is round-off of
+// the blades' cancelling centrifugal pulls (~5e-14 N against S Omega^2 = 2000 N), so Newton's
+// corrections are round-off of a zero state; measured against |q| = 0 alone they never counted as
+// converged (the first step failed after 4 halvings). Against the model's smallest DOF length the
+// step converges and the rotor stays at rest to round-off (|q| <= 1e-12; measured ~6e-17).
+TEST_CASE("transient: a balanced rotor started at rest stays at rest (round-off residual of an exact equilibrium)") {
+  std::ifstream in(std::filesystem::path(ROTORKIT_SOURCE_DIR) / "../../../examples/ground_resonance/ground_resonance.toml");
+  REQUIRE(in);
+  const std::string example((std::istreambuf_iterator<char>(in)), {});
+  const std::string model = example.substr(0, example.find("[[analyses]]")) +
+                            "[[analyses]]\ntype = \"transient\"\ntime_step = 0.01\nend_time = 0.1\n";
+  rk::testing::Session session;
+  std::filesystem::path out;
+  REQUIRE_NOTHROW(out = session.run(model, "balanced"));
+  const auto h = rk::testing::read_csv(out / "time_history.csv");
+  REQUIRE(h.rows.size() == 11);
+  double worst = 0.0;
+  for (std::size_t r = 0; r < h.rows.size(); ++r)
+    for (std::size_t c = 1; c < h.columns.size(); ++c) worst = std::max(worst, std::abs(h.number(r, h.columns[c])));
+  CHECK(worst <= 1e-12);
+  WARN("balanced rotor at rest: largest |q| over 10 steps " << worst);
+}

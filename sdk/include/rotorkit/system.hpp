@@ -6,6 +6,8 @@
 //     R(t, q_hat, q_hat', q_hat'') = T^T R_full(t, T q_hat + q0, T q_hat', T q_hat'') = 0
 //
 // and its sparse Jacobians K, C, M (derivatives with respect to q_hat, q_hat', q_hat'').
+#include <algorithm>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -111,5 +113,32 @@ class System {
     throw Error("this System does not provide the motion of frame '" + frame + "'");
   }
 };
+
+// Length of each independent DOF, the scale a solver can measure its increments and the model's
+// forces by: a translation's is the model's size (the diagonal of the box around the node
+// positions), a rotation's 1 rad, a scalar DOF's one unit of it; DOFs on no node
+// (element-internal DOFs, multipliers) have none (0).
+inline Eigen::VectorXd dof_lengths(const System& sys) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const auto& node : sys.nodes()) lo = lo.cwiseMin(node.position), hi = hi.cwiseMax(node.position);
+  const double size = sys.nodes().empty() ? 0.0 : (hi - lo).norm();
+  Eigen::VectorXd l = Eigen::VectorXd::Zero(sys.size());
+  for (int n = 0; n < static_cast<int>(sys.nodes().size()); ++n) {
+    const NodeKind kind = sys.nodes()[n].kind;
+    for (int d = 0; d < dof_count(kind); ++d) {
+      const int i = sys.independent_of(sys.full_index(n, d));
+      if (i >= 0) l[i] = std::max(l[i], kind == NodeKind::six_dof && d < 3 ? size : 1.0);
+    }
+  }
+  return l;
+}
+
+// The smallest positive DOF length (0 when no DOF has one).
+inline double smallest_dof_length(const System& sys) {
+  double out = 0.0;
+  for (double l : dof_lengths(sys))
+    if (l > 0 && (out == 0 || l < out)) out = l;
+  return out;
+}
 
 }  // namespace rk
