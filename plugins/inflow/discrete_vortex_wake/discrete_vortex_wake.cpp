@@ -16,13 +16,14 @@ class DiscreteVortexWake final : public rk::Interference {
                    "by the right-hand rule about a -> b)")
             .def(rk::RealMatrix{{0, 0, 0, 1, 0, 0, 1, 0.05}, {1, 0, 0, 1, 1, 0, 1, 0.05}, {1, 1, 0, 0, 1, 0, 1, 0.05},
                                 {0, 1, 0, 0, 0, 0, 1, 0.05}}),
-        rk::text("core", "vortex core model: vatistas (n = 2, radius per filament) or none (singular line vortices)")
-            .one_of({"vatistas", "none"})
+        rk::text("core", "vortex core model: vatistas (n = 2), scully (Vatistas n = 1), radius per filament; or none (singular line vortices)")
+            .one_of({"vatistas", "scully", "none"})
             .def(std::string("vatistas")),
     };
   }
 
-  DiscreteVortexWake(const rk::Params& p, const rk::BuildContext&) : core_(p.text("core") == "vatistas") {
+  DiscreteVortexWake(const rk::Params& p, const rk::BuildContext&) : core_(p.text("core") != "none") {
+    if (p.text("core") == "scully") segments_.law = rk::biot_savart::CoreLaw::scully;
     const auto& rows = p.matrix("segments");
     if (rows.empty()) throw rk::Error("discrete_vortex_wake needs at least one segment");
     for (std::size_t i = 0; i < rows.size(); ++i) {

@@ -83,6 +83,22 @@ TEST_CASE("Biot-Savart: the Vatistas core reproduces its swirl profile about a l
   CHECK(bs::velocity(s, {0, 0, 1e5}, false).allFinite());
 }
 
+// Scully core (Scully 1975; Vatistas n = 1): swirl Gamma r / (2 pi (rc^2 + r^2)) about a long
+// straight vortex; the same segment and O((r/L)^2) argument as above.
+TEST_CASE("Biot-Savart: the Scully core reproduces its swirl profile about a long vortex") {
+  bs::Segments s;
+  const double rc = 0.1, G = 1.7;
+  s.law = bs::CoreLaw::scully;
+  s.add({0, 0, -1e5}, {0, 0, 1e5}, G, rc);
+  for (double r : {0.01, 0.05, 0.1, 0.2, 1.0}) {
+    const double u = bs::velocity(s, {r, 0, 0}, true).y();
+    CHECK(std::abs(u - bs::scully_swirl(G, r, rc)) / bs::scully_swirl(G, r, rc) < 1e-9);
+  }
+  // Peak swirl at r = rc: Gamma / (4 pi rc) (Vatistas n = 2: Gamma / (2 sqrt 2 pi rc), higher).
+  CHECK(bs::velocity(s, {rc, 0, 0}, true).y() == Approx(G / (4 * pi * rc)).epsilon(1e-9));
+  CHECK(bs::velocity(s, {0, 0, 3.0}, true).norm() == 0.0);
+}
+
 TEST_CASE("Biot-Savart: threaded sums equal the serial ones bit for bit") {
   bs::Segments s;
   for (int k = 0; k < 300; ++k) s.add({std::sin(k), std::cos(k), 0.01 * k}, {std::sin(k + 1), std::cos(k + 1), 0.01 * k + 0.01}, 1.0 + 0.001 * k, 0.02);
@@ -107,6 +123,18 @@ TEST_CASE("discrete_vortex_wake sums its filaments and rejects malformed rows") 
   rows[3].pop_back();
   CHECK_THROWS_WITH(lib.make<rk::Interference>("interference", "discrete_vortex_wake", {{"segments", rows}}),
                     Catch::Contains("8 numbers"));
+}
+
+TEST_CASE("discrete_vortex_wake: core = scully, vatistas and none give their own swirl at the core radius") {
+  rk::inflow_test::Library lib(ROTORKIT_PLUGIN_FILE);
+  const double rc = 0.1, G = 1.7;
+  const rk::RealMatrix rows{{0, 0, -1e5, 0, 0, 1e5, G, rc}};
+  auto swirl = [&](const std::string& core) {
+    return lib.make<rk::Interference>("interference", "discrete_vortex_wake", {{"segments", rows}, {"core", core}})->velocity_at({rc, 0, 0}).y();
+  };
+  CHECK(swirl("scully") == Approx(bs::scully_swirl(G, rc, rc)).epsilon(1e-9));
+  CHECK(swirl("vatistas") == Approx(bs::vatistas_swirl(G, rc, rc)).epsilon(1e-9));
+  CHECK(swirl("none") == Approx(G / (2 * pi * rc)).epsilon(1e-9));
 }
 
 TEST_CASE("discrete_vortex_wake passes the conformance kit") {

@@ -23,6 +23,17 @@ namespace {
 
 constexpr double deg = 180.0 / std::numbers::pi;
 
+// The vortex core law (shared by the analyses and the inflow model).
+rk::ParamSpec core_model_param() {
+  return rk::text("core_model", "vortex core law of every filament: vatistas (n = 2) or scully (Vatistas n = 1)")
+      .one_of({"vatistas", "scully"})
+      .def(std::string("vatistas"));
+}
+
+rk::biot_savart::CoreLaw core_law(const rk::Params& p) {
+  return p.text("core_model") == "scully" ? rk::biot_savart::CoreLaw::scully : rk::biot_savart::CoreLaw::vatistas;
+}
+
 // Parameters shared by the analyses and the inflow model.
 rk::ParamList wake_params(double free_turns, double far_turns, long steps) {
   return {
@@ -31,7 +42,8 @@ rk::ParamList wake_params(double free_turns, double far_turns, long steps) {
       rk::real("free_turns", "1", "length of the free tip vortex in revolutions").min(0.5).max(10.0).def(free_turns),
       rk::real("far_turns", "1", "rigid far-wake continuation in revolutions").min(0.0).max(100.0).def(far_turns),
       rk::integer("steps_per_rev", "1", "markers per revolution of the tip vortex (and azimuth steps in forward flight); a multiple of blades").min(8).max(180).def(steps),
-      rk::real("core_radius", "1", "initial Vatistas n = 2 core radius over R").positive().def(0.05),
+      rk::real("core_radius", "1", "initial core radius over R").positive().def(0.05),
+      core_model_param(),
       rk::real("core_growth", "1", "effective viscosity delta nu / (Omega R^2) of the Squire core growth").non_negative().def(2e-5),
       rk::real("solidity", "1", "rotor solidity (Landgrebe starting geometry and reference)").positive().def(0.1),
       rk::real("twist_deg", "deg", "linear blade twist (Landgrebe starting geometry and reference)").min(-30.0).max(10.0).def(0.0),
@@ -76,7 +88,7 @@ void read_wake(const rk::Params& p, rk::free_wake::Settings& s) {
   s.root_cutout = p.real("root_cutout");
   s.free_turns = p.real("free_turns"), s.far_turns = p.real("far_turns");
   s.steps_per_rev = static_cast<int>(p.integer("steps_per_rev"));
-  s.core_radius = p.real("core_radius"), s.core_growth = p.real("core_growth");
+  s.core_radius = p.real("core_radius"), s.core_growth = p.real("core_growth"), s.core_law = core_law(p);
   s.solidity = p.real("solidity"), s.twist_deg = p.real("twist_deg");
   s.tolerance = p.real("tolerance"), s.max_iterations = static_cast<int>(p.integer("max_iterations"));
   s.threads = static_cast<unsigned>(p.integer("threads"));
@@ -125,7 +137,8 @@ class FreeWakeHover final : public rk::Analysis {
         rk::real("free_turns", "1", "length of the free tip vortex in revolutions").min(0.5).max(10.0).def(3.0),
         rk::real("far_turns", "1", "rigid far-wake continuation in revolutions").min(0.0).max(100.0).def(20.0),
         rk::integer("steps_per_rev", "1", "markers per revolution of the tip vortex").min(8).max(180).def(36L),
-        rk::real("core_radius", "1", "initial Vatistas n = 2 core radius over R").positive().def(0.05),
+        rk::real("core_radius", "1", "initial core radius over R").positive().def(0.05),
+        core_model_param(),
         rk::real("core_growth", "1", "effective viscosity delta nu / (Omega R^2) of the Squire core growth").non_negative().def(2e-5),
         rk::real("solidity", "1", "rotor solidity (Landgrebe starting geometry and reference)").positive().def(0.1),
         rk::real("twist_deg", "deg", "linear blade twist (Landgrebe starting geometry and reference)").min(-30.0).max(10.0).def(0.0),
@@ -142,7 +155,7 @@ class FreeWakeHover final : public rk::Analysis {
     s_.ct = p.real("ct"), s_.root_cutout = p.real("root_cutout");
     s_.free_turns = p.real("free_turns"), s_.far_turns = p.real("far_turns");
     s_.steps_per_rev = static_cast<int>(p.integer("steps_per_rev"));
-    s_.core_radius = p.real("core_radius"), s_.core_growth = p.real("core_growth");
+    s_.core_radius = p.real("core_radius"), s_.core_growth = p.real("core_growth"), s_.core_law = core_law(p);
     s_.solidity = p.real("solidity"), s_.twist_deg = p.real("twist_deg");
     s_.tolerance = p.real("tolerance"), s_.max_iterations = static_cast<int>(p.integer("max_iterations"));
     s_.threads = static_cast<unsigned>(p.integer("threads"));

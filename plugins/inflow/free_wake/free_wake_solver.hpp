@@ -67,6 +67,7 @@ struct Settings {
   double free_turns = 4.0, far_turns = 20.0;
   int steps_per_rev = 36;
   double core_radius = 0.05, core_growth = 2e-5;  // rc0 / R; nu_eff = delta nu / (Omega R^2)
+  rk::biot_savart::CoreLaw core_law = rk::biot_savart::CoreLaw::vatistas;
   double tolerance = 1e-10;  // rms residual per marker (R)
   int max_iterations = 20;   // Newton iterations
   double solidity = 0.1, twist_deg = 0.0;  // for Landgrebe's starting geometry
@@ -200,6 +201,7 @@ inline Eigen::Vector3d rotate(double a, const Eigen::Vector3d& p) {
 // segments of zero strength are left out (uniform loading: the first four only).
 inline void add_blade(const Settings& s, const Span& sp, double psi_b, const Markers& tip, const std::vector<Markers>& inboard,
                       rk::biot_savart::Segments& out) {
+  out.law = s.core_law;
   const double d = step(s);
   const int n = static_cast<int>(tip.size()) - 1, far = static_cast<int>(std::ceil(s.far_turns * s.steps_per_rev));
   const int T = sp.trailers, K = n + far;

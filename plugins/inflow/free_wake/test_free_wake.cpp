@@ -76,6 +76,30 @@ TEST_CASE("free_wake: contraction matches Landgrebe, descent the vortex-sheet es
   CHECK(std::abs(res.tip[0][rev / 2].z()) < 0.05);
 }
 
+// The Scully core (Vatistas n = 1, swirl peak Gamma/(4 pi rc) against n = 2's Gamma/(2 sqrt2 pi rc))
+// changes only the close-range velocities: the relaxed hover wake converges the same way and its
+// geometry stays within the Landgrebe criterion above; the two cores' tip paths differ by less
+// than the core radius (the blade passage at ~0.1 R is the only close encounter).
+TEST_CASE("free_wake: the Scully core gives a converged hover wake close to the Vatistas one") {
+  auto s = coarse();
+  const auto vatistas = rk::free_wake::relax(s);
+  s.core_law = rk::biot_savart::CoreLaw::scully;
+  const auto scully = rk::free_wake::relax(s);
+  REQUIRE(scully.converged);
+  CHECK(scully.history.back() < 1e-10);
+  const rk::wake::Landgrebe lg{s.ct, s.solidity, s.twist_deg, s.blades};
+  const int rev = s.steps_per_rev;
+  const double r1 = std::hypot(scully.tip[0][rev].x(), scully.tip[0][rev].y());
+  CHECK(std::abs(r1 / lg.radius(2 * pi) - 1) < 0.03);
+  double gap = 0.0;
+  for (std::size_t k = 0; k < scully.tip[0].size(); ++k) gap = std::max(gap, (scully.tip[0][k] - vatistas.tip[0][k]).norm());
+  CHECK(gap > 0.0);               // the law is really used
+  CHECK(gap < s.core_radius);     // and changes only the close encounters
+  WARN("Scully vs Vatistas core, hover 3 x 24: contraction at one revolution " << r1 << " (Landgrebe " << lg.radius(2 * pi)
+                                                                               << "), largest tip-path difference " << gap << " R, "
+                                                                               << scully.history.size() << " Newton iterations");
+}
+
 TEST_CASE("free_wake_hover analysis writes the geometry, history and plots") {
   rk::testing::Session session;
   auto out = session.run(R"(

@@ -7,6 +7,8 @@
 // with D = |r1 x r2|^2 for the singular line vortex. The Vatistas (1991) n = 2 core, whose
 // swirl about an infinite line is Gamma r / (2 pi sqrt(rc^4 + r^4)), replaces it by
 // D = sqrt(|r1 x r2|^4 + (rc^2 |r0|^2)^2) (|r1 x r2| = h |r0|, h the distance to the line).
+// The Scully core (Vatistas n = 1: swirl Gamma r / (2 pi (rc^2 + r^2))) uses
+// D = |r1 x r2|^2 + rc^2 |r0|^2. The law is chosen per set of segments (Segments::law).
 //
 // The sums run over a structure of arrays and are written so that GCC vectorises them
 // (`#pragma omp simd` reductions; build with -fopenmp-simd and -fno-math-errno, else sqrt is
@@ -23,9 +25,14 @@ namespace rk::biot_savart {
 
 inline constexpr double inv_four_pi = 0.07957747154594767;  // 1 / (4 pi)
 
-// Segments as a structure of arrays: endpoints, circulation (m^2/s) and core radius squared (m^2).
+// Core laws of the desingularised segments (Vatistas 1991, n = 2 and n = 1).
+enum class CoreLaw { vatistas, scully };
+
+// Segments as a structure of arrays: endpoints, circulation (m^2/s) and core radius squared (m^2),
+// all with one core law.
 struct Segments {
   std::vector<double> ax, ay, az, bx, by, bz, gamma, core2;
+  CoreLaw law = CoreLaw::vatistas;
 
   std::size_t size() const { return gamma.size(); }
   void clear() {
@@ -45,9 +52,10 @@ struct Segments {
 // keeps the self-induced velocity of a point on the line finite (zero) without a branch.
 inline constexpr double cutoff2 = 1e-24;
 
-// Velocity at one point from segments [begin, end). `core` false ignores the core radii
-// (singular line vortices); both forms are branch free so the loop vectorises.
-template <bool core>
+// Velocity at one point from segments [begin, end). `n` = 0 ignores the core radii (singular
+// line vortices), 1 is the Scully core, 2 Vatistas n = 2; each form is branch free so the loop
+// vectorises.
+template <int n>
 inline Eigen::Vector3d velocity_range(const Segments& s, std::size_t begin, std::size_t end, double px, double py,
                                       double pz) {
   const double *ax = s.ax.data(), *ay = s.ay.data(), *az = s.az.data(), *bx = s.bx.data(), *by = s.by.data(),
@@ -64,9 +72,11 @@ inline Eigen::Vector3d velocity_range(const Segments& s, std::size_t begin, std:
     const double n1 = std::sqrt(r1x * r1x + r1y * r1y + r1z * r1z), n2 = std::sqrt(r2x * r2x + r2y * r2y + r2z * r2z);
     const double d1 = r0x * r1x + r0y * r1y + r0z * r1z, d2 = r0x * r2x + r0y * r2y + r0z * r2z;
     double den;
-    if constexpr (core) {
+    if constexpr (n == 2) {
       const double k = c2[i] * l2;
       den = std::sqrt(cc * cc + k * k) + cutoff2 * l2 * l2;
+    } else if constexpr (n == 1) {
+      den = cc + c2[i] * l2 + cutoff2 * l2 * l2;
     } else {
       den = cc + cutoff2 * l2 * l2;
     }
@@ -78,8 +88,9 @@ inline Eigen::Vector3d velocity_range(const Segments& s, std::size_t begin, std:
 }
 
 inline Eigen::Vector3d velocity(const Segments& s, const Eigen::Vector3d& p, bool core = true) {
-  return core ? velocity_range<true>(s, 0, s.size(), p.x(), p.y(), p.z())
-              : velocity_range<false>(s, 0, s.size(), p.x(), p.y(), p.z());
+  if (!core) return velocity_range<0>(s, 0, s.size(), p.x(), p.y(), p.z());
+  return s.law == CoreLaw::scully ? velocity_range<1>(s, 0, s.size(), p.x(), p.y(), p.z())
+                                  : velocity_range<2>(s, 0, s.size(), p.x(), p.y(), p.z());
 }
 
 // Velocities at many points (3 x n, column per point), the points split over `threads`
@@ -104,6 +115,11 @@ inline void velocities(const Segments& s, const Eigen::Matrix3Xd& points, Eigen:
 inline double vatistas_swirl(double gamma, double r, double core_radius) {
   const double rc2 = core_radius * core_radius;
   return gamma * r / (2.0 * M_PI * std::sqrt(rc2 * rc2 + r * r * r * r));
+}
+
+// Scully (Vatistas n = 1) swirl velocity about an infinite straight vortex at distance r (reference).
+inline double scully_swirl(double gamma, double r, double core_radius) {
+  return gamma * r / (2.0 * M_PI * (core_radius * core_radius + r * r));
 }
 
 }  // namespace rk::biot_savart
