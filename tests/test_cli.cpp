@@ -187,6 +187,8 @@ TEST_CASE("bad input: [[controls]] name the control, the drive and what was expe
   expect_failure(control("drives = [\"s1.nodes\"]\n"), 2, {"bad.toml:9:", "element 's1' (spring) has no real parameter 'nodes'"});
   expect_failure(control("drives = [\"s1.direction\"]\n"), 2, {"bad.toml:9:", "'direction' of element 's1' (spring) is a list"});
   expect_failure(control("drives = [\"s1.k\"]\ngains = [1.0, 2.0]\n"), 2, {"bad.toml:9:", "'gains' has 2 entries for 1 drives"});
+  expect_failure(base_model() + "[[constraints]]\ntype = \"fix\"\nname = \"hold\"\nnode = \"a\"\n[[controls]]\nname = \"c\"\ndrives = [\"hold.values[0]\"]\n", 2,
+                 {"bad.toml:13:", "'values' of constraint 'hold' (fix) has 0 entries", "write 'values' in full"});
   expect_failure(control("value = -200.0\ndrives = [\"s1.k\"]\n"), 2,
                  {"bad.toml:9:1: control 'c' = -200 drives 'k' of element 's1' (spring) out of its range", "expected >= 0.0"});
   expect_failure(control("drives = [\"s1.k\"]\n[[controls]]\nname = \"c\"\ndrives = [\"s1.k\"]\n"), 2,

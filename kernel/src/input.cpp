@@ -274,8 +274,9 @@ class Reader {
         fail(t, fmt::format("control '{}': drive '{}': '{}' of {} is {}", c.name, text, d.key, target->describe(),
                             s->type == ParamType::reals ? "a list: name one element, e.g. '" + text + "[0]'" : "a single number: drop the index"));
       if (d.index >= 0 && static_cast<std::size_t>(d.index) >= target->params.reals(d.key).size())
-        fail(t, fmt::format("control '{}': drive '{}': '{}' of {} has {} entries (indices from 0)", c.name, text, d.key, target->describe(),
-                            target->params.reals(d.key).size()));
+        fail(t, fmt::format("control '{}': drive '{}': '{}' of {} has {} entries (indices from 0){}", c.name, text, d.key, target->describe(),
+                            target->params.reals(d.key).size(),
+                            target->params.given(d.key) ? "" : fmt::format("; write '{}' in full to drive one of its entries", d.key)));
       c.drives.push_back(d);
     }
     return c;
