@@ -509,3 +509,27 @@ TEST_CASE("transient: a balanced rotor started at rest stays at rest (round-off 
   CHECK(worst <= 1e-12);
   WARN("balanced rotor at rest: largest |q| over 10 steps " << worst);
 }
+
+// The periodic analysis at an exact equilibrium: the two-bladed rotor of
+// examples/two_bladed_ground_resonance at 15.7 rad/s (below its unstable band), unforced, from
+// rest. Its motion is round-off (~1e-17), which changes by O(1) of itself every period, so a test
+// relative to the state alone never passed (20 periods, "did not become periodic"); measured
+// against round-off of the smallest DOF length it is periodic after the first period.
+TEST_CASE("periodic: an unforced balanced rotor at rest is periodic at once (round-off motion of an exact equilibrium)") {
+  std::ifstream in(std::filesystem::path(ROTORKIT_SOURCE_DIR) / "../../../examples/two_bladed_ground_resonance/two_bladed_290rpm.toml");
+  REQUIRE(in);
+  std::string model((std::istreambuf_iterator<char>(in)), {});
+  model = model.substr(0, model.find("[[analyses]]")) +
+          "[[analyses]]\ntype = \"periodic\"\nrotor_speed = 15.7\nsteps_per_period = 36\nmax_periods = 20\n";
+  const std::string key = "omega = 30.36872898470133";
+  for (std::size_t at; (at = model.find(key)) != std::string::npos;) model.replace(at, key.size(), "omega = 15.7");
+  rk::testing::Session session;
+  std::filesystem::path out;
+  REQUIRE_NOTHROW(out = session.run(model, "balanced_periodic"));
+  CHECK(rk::testing::read_csv(out / "periodic_convergence.csv").rows.size() <= 2);
+  const auto h = rk::testing::read_csv(out / "periodic_response.csv");
+  double worst = 0.0;
+  for (std::size_t r = 0; r < h.rows.size(); ++r)
+    for (std::size_t c = 1; c < h.columns.size(); ++c) worst = std::max(worst, std::abs(h.number(r, h.columns[c])));
+  CHECK(worst <= 1e-12);
+}

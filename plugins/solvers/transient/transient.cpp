@@ -6,6 +6,7 @@
 // Both use the generalized-alpha / HHT-alpha / Newmark integrator of integrator.cpp.
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <fmt/format.h>
@@ -227,6 +228,7 @@ class Periodic final : public rk::Analysis {
       ctx.output().write_table(stats_table(integ.stats(), wall));
       ctx.output().write_file("final_state.csv", rk_time::state_file(sys, integ));
     };
+    const double length_floor = rk::smallest_dof_length(sys);
     for (; k <= max_periods; ++k) {
       const rk::SystemState start = integ.state();
       hist.clear();
@@ -248,7 +250,10 @@ class Periodic final : public rk::Analysis {
       change = std::max(dq, dv) / scale;
       conv.add({k, end.time, change});
       ctx.progress(fmt::format("periodic: period {}, change {:.3e}", k, change));
-      if (change <= tol) {
+      // A state at rest whose motion is round-off (an exact equilibrium, e.g. a balanced rotor
+      // unforced) never changes by a factor tol of itself; its change is round-off of the model's
+      // smallest DOF length.
+      if (change <= tol || std::max(dq, dv) <= 64 * std::numeric_limits<double>::epsilon() * length_floor) {
         converged = true;
         break;
       }
