@@ -200,7 +200,7 @@ void AssembledModel::residual_at_controls(const SystemState& s, const Eigen::Vec
     throw Error(fmt::format("{} control values given for the model's {} controls", u.size(), control_values_.size()));
   const std::vector<double> values(u.data(), u.data() + u.size());
   if (values == control_values_) return residual(s, R);
-  const AssembledModel* at = nullptr;
+  std::shared_ptr<const AssembledModel> at;
   {
     std::lock_guard lock(at_controls_mutex_);
     auto it = at_controls_.find(values);
@@ -214,7 +214,7 @@ void AssembledModel::residual_at_controls(const SystemState& s, const Eigen::Vec
                                 model->size(), size()));
       it = at_controls_.emplace(values, std::move(model)).first;
     }
-    at = it->second.get();
+    at = it->second;
   }
   at->residual(s, R);
 }

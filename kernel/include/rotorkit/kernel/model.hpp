@@ -66,7 +66,8 @@ class AssembledModel final : public System {
   const Registry& registry_;
   std::vector<double> control_values_;
   // The model rebuilt at other control values (central differences ask for the same few again).
-  mutable std::map<std::vector<double>, std::unique_ptr<AssembledModel>> at_controls_;
+  // Shared, so a model in use by one thread outlives the cache's clearing by another.
+  mutable std::map<std::vector<double>, std::shared_ptr<const AssembledModel>> at_controls_;
   mutable std::mutex at_controls_mutex_;
   std::vector<NodeInfo> nodes_;
   std::vector<int> node_offset_;
