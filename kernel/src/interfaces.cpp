@@ -1,5 +1,7 @@
 // Out-of-line destructors of every interface: one vtable and typeinfo per interface, in the
 // kernel, so exceptions and dynamic_cast work across plugin boundaries.
+#include <fmt/format.h>
+
 #include "rotorkit/rotorkit.hpp"
 
 namespace rk {
@@ -7,6 +9,7 @@ namespace rk {
 Error::~Error() = default;
 SolverError::~SolverError() = default;
 Element::~Element() = default;
+Feedthrough::~Feedthrough() = default;
 Constraint::~Constraint() = default;
 Airloads::~Airloads() = default;
 Inflow::~Inflow() = default;
@@ -25,6 +28,13 @@ int dof_index(NodeKind kind, const std::string& name) {
   for (int i = 0; i < 6; ++i)
     if (name == six_dof_names[i]) return i;
   return -1;
+}
+
+int dof_of(const NodeInfo& n, const std::string& name) {
+  const int d = dof_index(n.kind, name);
+  if (d < 0)
+    throw Error(fmt::format("node '{}' has no DOF '{}' (expected {})", n.name, name, n.kind == NodeKind::scalar ? "q" : "ux, uy, uz, rx, ry or rz"));
+  return d;
 }
 
 std::string dof_name(NodeKind kind, int index) {

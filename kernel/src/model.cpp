@@ -4,6 +4,7 @@
 #include <limits>
 
 #include <Eigen/Geometry>
+#include <functional>
 #include <map>
 
 #include <fmt/format.h>
@@ -187,6 +188,7 @@ AssembledModel::AssembledModel(const ModelInput& input, const Registry& registry
     attach(inst, {});
     elements_.push_back(std::move(inst));
   }
+  refuse_algebraic_loops();
 
   // The aerodynamic model: its airloads and inflow models, and one element per supercomponent with
   // an airloads model that puts its loads into the residual (aero_coupling.cpp).
@@ -249,6 +251,46 @@ AssembledModel::AssembledModel(const ModelInput& input, const Registry& registry
     eqs.emplace_back(c, std::move(list));
   }
   eliminate_constraints(eqs);
+}
+
+// Direct-feedthrough pairs of the elements (rk::Feedthrough: an output DOF fixed algebraically by
+// an input DOF) as a graph over full DOFs; a cycle is an algebraic loop, refused with every
+// element in it.
+void AssembledModel::refuse_algebraic_loops() const {
+  std::map<int, std::vector<std::pair<int, std::size_t>>> follows;  // output -> (input, element)
+  for (std::size_t i = 0; i < elements_.size(); ++i)
+    if (const auto* f = dynamic_cast<const Feedthrough*>(elements_[i].element.get()))
+      for (const FeedthroughPair& p : f->feedthrough())
+        follows[elements_[i].dofs.at(static_cast<std::size_t>(p.output))].emplace_back(elements_[i].dofs.at(static_cast<std::size_t>(p.input)), i);
+  std::map<int, int> colour;  // 1 on the path, 2 done
+  std::vector<std::pair<int, std::size_t>> path;  // (DOF, element that fixes it from the next one)
+  std::function<void(int)> visit = [&](int dof) {
+    colour[dof] = 1;
+    auto it = follows.find(dof);
+    if (it != follows.end())
+      for (const auto& [in, elem] : it->second) {
+        path.emplace_back(dof, elem);
+        if (colour[in] == 1) {
+          std::size_t start = 0;
+          while (path[start].first != in) ++start;
+          std::string chain, who;
+          for (std::size_t k = start; k < path.size(); ++k) {
+            chain += full_labels_[static_cast<std::size_t>(path[k].first)] + " <- ";
+            const InstanceInput* e = elements_[path[k].second].input;
+            who += fmt::format("{}{} at {}", k == start ? "" : ", ", e->describe(), e->where.str());
+          }
+          const InstanceInput* first = elements_[path[start].second].input;
+          throw Error(fmt::format("{}: {}: feedback with no dynamics (an algebraic loop): {}{}, each arrow a direct term of {}; "
+                                  "give one of them dynamics (a lag) or no direct term",
+                                  first->where.str(), first->describe(), chain, full_labels_[static_cast<std::size_t>(in)], who));
+        }
+        if (colour[in] == 0) visit(in);
+        path.pop_back();
+      }
+    colour[dof] = 2;
+  };
+  for (const auto& [dof, _] : follows)
+    if (colour[dof] == 0) visit(dof);
 }
 
 std::vector<ControlInfo> AssembledModel::controls() const {

@@ -15,14 +15,6 @@
 
 namespace {
 
-int dof_of(const rk::NodeInfo& n, const std::string& name) {
-  int d = rk::dof_index(n.kind, name);
-  if (d < 0)
-    throw rk::Error(fmt::format("node '{}' has no DOF '{}' (expected {})", n.name, name,
-                                n.kind == rk::NodeKind::scalar ? "q" : "ux, uy, uz, rx, ry or rz"));
-  return d;
-}
-
 class Fix final : public rk::Constraint {
  public:
   static rk::ParamList params() {
@@ -40,7 +32,7 @@ class Fix final : public rk::Constraint {
       if (name == "all")
         for (int k = 0; k < rk::dof_count(n.kind); ++k) dofs.push_back(k);
       else
-        dofs.push_back(dof_of(n, name));
+        dofs.push_back(rk::dof_of(n, name));
     }
     const auto& values = p.reals("values");
     if (!values.empty() && values.size() != dofs.size())
@@ -75,9 +67,46 @@ class LinearMpc final : public rk::Constraint {
                                   dofs.size(), coef.size()));
     eq_.rhs = p.real("rhs");
     for (std::size_t k = 0; k < nodes.size(); ++k) {
-      eq_.dofs.push_back({nodes[k], dof_of(ctx.node(nodes[k]), dofs[k])});
+      eq_.dofs.push_back({nodes[k], rk::dof_of(ctx.node(nodes[k]), dofs[k])});
       eq_.coefficients.push_back(coef[k]);
     }
+  }
+
+  std::vector<rk::LinearConstraintEquation> equations() const override { return {eq_}; }
+
+ private:
+  rk::LinearConstraintEquation eq_;
+};
+
+// Gear mesh between two rotational DOFs: theta_driven = -/+ ratio theta_driving ("reversed": the
+// driven shaft turns the other way, as between two spur gears in mesh). The DOFs must be
+// rotations: rx, ry, rz of six-DOF nodes (a bevel pair names different axes) or scalar DOFs (a
+// drive-train angle).
+class Gear final : public rk::Constraint {
+ public:
+  static rk::ParamList params() {
+    return {
+        rk::texts("nodes", "driving node, then driven node").size(2),
+        rk::texts("dofs", "rotation of each node: rx, ry or rz on a six-DOF node, q on a scalar node").size(2).def(std::vector<std::string>{"q", "q"}),
+        rk::real("ratio", "1", "speed ratio n = driven speed / driving speed (a reduction gear has n < 1)").positive(),
+        rk::flag("reversed", "the driven shaft turns the opposite way (theta_driven = -n theta_driving)").def(false),
+    };
+  }
+
+  Gear(const rk::Params& p, const rk::BuildContext& ctx) {
+    const auto& nodes = p.texts("nodes");
+    const auto& dofs = p.texts("dofs");
+    const double n = p.real("ratio"), sign = p.flag("reversed") ? -1.0 : 1.0;
+    for (int k = 0; k < 2; ++k) {
+      const rk::NodeInfo& node = ctx.node(nodes[k]);
+      const int d = rk::dof_of(node, dofs[k]);
+      if (node.kind == rk::NodeKind::six_dof && d < 3)
+        throw rk::Error(fmt::format("a gear meshes rotations, but the {} DOF '{}.{}' is a translation (use rx, ry or rz, or a scalar node)",
+                                    k == 0 ? "driving" : "driven", nodes[k], dofs[k]));
+      eq_.dofs.push_back({nodes[k], d});
+    }
+    eq_.coefficients = {-sign * n, 1.0};
+    eq_.rhs = 0.0;
   }
 
   std::vector<rk::LinearConstraintEquation> equations() const override { return {eq_}; }
@@ -109,7 +138,7 @@ class RigidLink final : public rk::Constraint {
       if (name == "all")
         for (int k = 0; k < 6; ++k) dofs.push_back(k);
       else
-        dofs.push_back(dof_of(m, name));
+        dofs.push_back(rk::dof_of(m, name));
     }
     for (const auto& sname : p.texts("slaves")) {
       const rk::NodeInfo& s = six_dof_node(ctx, sname);
@@ -209,7 +238,7 @@ class ReleasedDofs final : public rk::Constraint {
     check_coincident(a, b);
     std::vector<bool> released(6, false);
     for (const auto& name : p.texts("released")) {
-      const int d = dof_of(a, name);
+      const int d = rk::dof_of(a, name);
       if (released[d]) throw rk::Error(fmt::format("DOF '{}' is listed twice in 'released'", name));
       released[d] = true;
     }
@@ -228,6 +257,7 @@ class ReleasedDofs final : public rk::Constraint {
 ROTORKIT_PLUGIN("constraints", "1.0.0") {
   registry.add<rk::Constraint, Fix>({"fix", "single-point constraints: fix or prescribe DOFs of a node", Fix::params()});
   registry.add<rk::Constraint, LinearMpc>({"linear_mpc", "linear multi-point constraint sum c_i q_i = rhs", LinearMpc::params()});
+  registry.add<rk::Constraint, Gear>({"gear", "gear mesh theta_driven = +/- ratio theta_driving between two rotational DOFs", Gear::params()});
   registry.add<rk::Constraint, RigidLink>({"rigid_link", "slave nodes follow a master node rigidly, with the lever arm (small rotations)", RigidLink::params()});
   registry.add<rk::Constraint, Hinge>({"hinge", "two coincident nodes share all DOFs except the rotation about an axis", Hinge::params()});
   registry.add<rk::Constraint, ReleasedDofs>({"released_dofs", "two coincident nodes share all DOFs except the listed ones", ReleasedDofs::params()});

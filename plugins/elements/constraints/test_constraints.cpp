@@ -61,6 +61,184 @@ type = "eigen"
   CHECK(std::abs(modes.number(0, "omega_rad_per_s") - omega) <= 1e-12 * omega);  // 1 DOF: round-off only
 }
 
+// Geared drive trains from gear constraints, shaft springs and inertias on scalar nodes (shaft
+// angles). Referred to the driving shaft through theta_driven = -/+ n theta_driving, a driven
+// inertia J counts n^2 J and a driven shaft spring n^2 k (Den Hartog, Mechanical Vibrations, 4th
+// ed., sec. 5.2, geared systems). Free-free two-inertia train J1 | gear | k | J2:
+//     omega^2 = k' (J1 + J2') / (J1 J2'),  J2' = n^2 J2, k' = n^2 k;
+// three-inertia train J1 -k1- J2 | gear | k2 -J3 (engine, transmission, rotor): with J3' = n^2 J3,
+// k2' = n^2 k2, the free-free chain gives  A w^4 - B w^2 + C = 0,
+//     A = J1 J2 J3',  B = k1 J3' (J1 + J2) + k2' J1 (J2 + J3'),  C = k1 k2' (J1 + J2 + J3').
+namespace {
+std::vector<double> elastic_frequencies(const Csv& modes) {
+  std::vector<double> w;
+  for (std::size_t r = 0; r < modes.rows.size(); ++r)
+    if (modes.number(r, "omega_rad_per_s") > 1e-3) w.push_back(modes.number(r, "omega_rad_per_s"));
+  return w;
+}
+}  // namespace
+
+TEST_CASE("geared two-inertia train: the torsional frequency equals the closed form") {
+  const double J1 = 0.6, J2 = 40.0, k = 3.0e4, n = 0.25;
+  rk::testing::Session session;
+  for (const char* reversed : {"false", "true"}) {
+    auto out = session.run(fmt::format(R"(
+[[nodes]]
+name = "engine"
+kind = "scalar"
+[[nodes]]
+name = "gear_out"
+kind = "scalar"
+[[nodes]]
+name = "rotor"
+kind = "scalar"
+[[elements]]
+type = "rigid_body_mass"
+node = "engine"
+mass = {J1}
+[[elements]]
+type = "rigid_body_mass"
+node = "rotor"
+mass = {J2}
+[[elements]]
+type = "spring"
+name = "shaft"
+nodes = ["gear_out", "rotor"]
+k = {k}
+[[constraints]]
+type = "gear"
+nodes = ["engine", "gear_out"]
+ratio = {n}
+reversed = {rev}
+[[analyses]]
+type = "eigen"
+)", fmt::arg("J1", J1), fmt::arg("J2", J2), fmt::arg("k", k), fmt::arg("n", n), fmt::arg("rev", reversed)));
+    const auto w = elastic_frequencies(rk::testing::read_csv(out / "modes.csv"));
+    REQUIRE(w.size() == 1);
+    const double J2r = n * n * J2, kr = n * n * k, expect = std::sqrt(kr * (J1 + J2r) / (J1 * J2r));
+    WARN(fmt::format("geared two-inertia train (reversed = {}): {:.15g} rad/s vs {:.15g}, relative {:.1e}", reversed, w[0], expect,
+                     std::abs(w[0] / expect - 1)));
+    CHECK(std::abs(w[0] - expect) <= 1e-10 * expect);
+  }
+}
+
+TEST_CASE("geared three-inertia train (engine, transmission, rotor): both torsional frequencies equal the closed form") {
+  const double J1 = 0.5, J2 = 2.0, J3 = 900.0, k1 = 8.0e3, k2 = 6.0e5, n = 1.0 / 15.0;
+  rk::testing::Session session;
+  // Undamped: the free train's singular K is shifted (sigma = -1e-6 max K_ii / max M_ii), which
+  // leaves ~1e-10 of the elastic frequencies; damped (QZ on the state space): round-off.
+  for (const char* damped : {"false", "true"}) {
+    auto out = session.run(fmt::format(R"(
+[[nodes]]
+name = "engine"
+kind = "scalar"
+[[nodes]]
+name = "transmission"
+kind = "scalar"
+[[nodes]]
+name = "mast"
+kind = "scalar"
+[[nodes]]
+name = "rotor"
+kind = "scalar"
+[[elements]]
+type = "rigid_body_mass"
+node = "engine"
+mass = {J1}
+[[elements]]
+type = "rigid_body_mass"
+node = "transmission"
+mass = {J2}
+[[elements]]
+type = "rigid_body_mass"
+node = "rotor"
+mass = {J3}
+[[elements]]
+type = "spring"
+name = "engine_shaft"
+nodes = ["engine", "transmission"]
+k = {k1}
+[[elements]]
+type = "spring"
+name = "rotor_shaft"
+nodes = ["mast", "rotor"]
+k = {k2}
+[[constraints]]
+type = "gear"
+name = "main_gearbox"
+nodes = ["transmission", "mast"]
+ratio = {n}
+reversed = true
+[[analyses]]
+type = "eigen"
+damped = {damped}
+)", fmt::arg("J1", J1), fmt::arg("J2", J2), fmt::arg("J3", J3), fmt::arg("k1", k1), fmt::arg("k2", k2), fmt::arg("n", n), fmt::arg("damped", damped)));
+    auto w = elastic_frequencies(rk::testing::read_csv(out / "modes.csv"));
+    REQUIRE(w.size() == 2);
+    std::sort(w.begin(), w.end());
+    const double J3r = n * n * J3, k2r = n * n * k2;
+    const double A = J1 * J2 * J3r, B = k1 * J3r * (J1 + J2) + k2r * J1 * (J2 + J3r), C = k1 * k2r * (J1 + J2 + J3r);
+    const double d = std::sqrt(B * B - 4 * A * C);
+    const double expect[2] = {std::sqrt((B - d) / (2 * A)), std::sqrt((B + d) / (2 * A))};
+    for (int i = 0; i < 2; ++i) {
+      WARN(fmt::format("geared three-inertia train mode {} (damped = {}): {:.15g} rad/s vs {:.15g}, relative {:.1e}", i + 1, damped,
+                       w[static_cast<std::size_t>(i)], expect[i], std::abs(w[static_cast<std::size_t>(i)] / expect[i] - 1)));
+      CHECK(std::abs(w[static_cast<std::size_t>(i)] - expect[i]) <= (damped[0] == 't' ? 1e-12 : 1e-9) * expect[i]);
+    }
+  }
+}
+
+TEST_CASE("a gear on a translational DOF is refused with file:line; rotations of six-DOF nodes are accepted") {
+  rk::testing::Session session;
+  const std::string model = R"(
+[[nodes]]
+name = "a"
+[[nodes]]
+name = "b"
+position = [1.0, 0.0, 0.0]
+[[elements]]
+type = "rigid_body_mass"
+node = "a"
+mass = 1.0
+inertia = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]
+[[elements]]
+type = "rigid_body_mass"
+node = "b"
+mass = 1.0
+inertia = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]
+[[elements]]
+type = "spring"
+nodes = ["b"]
+kind = "rotational"
+k = 100.0
+[[constraints]]
+type = "fix"
+node = "a"
+dofs = ["ux", "uy", "uz", "rx", "ry"]
+[[constraints]]
+type = "fix"
+node = "b"
+dofs = ["ux", "uy", "uz", "ry", "rz"]
+[[constraints]]
+type = "gear"
+name = "bevel"
+nodes = ["a", "b"]
+dofs = ["rz", "DOF"]
+ratio = 2.0
+[[analyses]]
+type = "eigen"
+)";
+  const std::string bad = std::string(model).replace(model.find("\"DOF\""), 5, "\"ux\"");
+  const int line = static_cast<int>(std::count(bad.begin(), bad.begin() + static_cast<std::ptrdiff_t>(bad.find("type = \"gear\"")), '\n'));  // its [[constraints]] line
+  CHECK_THROWS_WITH(session.run(bad, "gear_ux"), Catch::Contains(fmt::format("gear_ux.toml:{}", line)) &&
+                                                     Catch::Contains("a gear meshes rotations, but the driven DOF 'b.ux' is a translation"));
+  // Bevel pair a.rz -> b.rx at n = 2: J = Izz_a + n^2 Ixx_b = 5, k' = n^2 k = 400 about a.rz.
+  auto out = session.run(std::string(model).replace(model.find("\"DOF\""), 5, "\"rx\""), "gear_rx");
+  const auto w = elastic_frequencies(rk::testing::read_csv(out / "modes.csv"));
+  REQUIRE(w.size() == 1);
+  CHECK(std::abs(w[0] - std::sqrt(80.0)) <= 1e-12 * std::sqrt(80.0));
+}
+
 // A chain of three rigid links from a support to a tip: the support reactions must equal the
 // tip load and its moment about the support (statics of a rigid body), and every node must move
 // as the support does (u = u_A + theta_A x r). The support is six springs of stiffness ks to

@@ -87,8 +87,13 @@ class EigenAnalysis final : public rk::Analysis {
     K = 0.5 * (K + K.transpose()), M = 0.5 * (M + M.transpose());
     // M phi = mu (K - sigma M) phi with K - sigma M positive definite; omega^2 = 1/mu + sigma.
     // sigma = 0 when K is positive definite, a small negative shift for free-floating models.
+    // A Cholesky factorisation of a singular K (a free drive train, a free-floating airframe) may
+    // succeed on a round-off pivot; then 1/mu of the rigid mode is that pivot and the elastic mu
+    // fall below the massless cut: a pivot below 1e-12 of K's largest diagonal counts as singular.
     double sigma = 0.0;
-    if (Eigen::LLT<Eigen::MatrixXd>(K).info() != Eigen::Success)
+    const Eigen::LLT<Eigen::MatrixXd> llt(K);
+    const double kmax = K.diagonal().cwiseAbs().maxCoeff();
+    if (llt.info() != Eigen::Success || llt.matrixLLT().diagonal().cwiseAbs2().minCoeff() <= 1e-12 * kmax)
       sigma = -1e-6 * K.diagonal().cwiseAbs().maxCoeff() / M.diagonal().cwiseAbs().maxCoeff();
     const Eigen::MatrixXd B = K - sigma * M;
     if (Eigen::LLT<Eigen::MatrixXd>(B).info() != Eigen::Success) {

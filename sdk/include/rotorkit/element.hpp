@@ -60,4 +60,19 @@ class Element {
   virtual void evaluate(const ElementState& state, ElementResult& result) const = 0;
 };
 
+// Direct feedthrough, an optional second interface of an element (derive from both): the local
+// DOFs whose row fixes them algebraically, with no dynamics, from another local DOF (a transfer
+// function with a direct term, y = D u + ...). The kernel follows these pairs across all elements
+// and refuses a cycle of them (an algebraic loop: feedback with no dynamics) in one sentence
+// naming the file:line of every element in it.
+struct FeedthroughPair {
+  int output = 0;  // local DOF index of the algebraic output
+  int input = 0;   // local DOF index it follows
+};
+class Feedthrough {
+ public:
+  virtual ~Feedthrough();
+  virtual std::vector<FeedthroughPair> feedthrough() const = 0;
+};
+
 }  // namespace rk

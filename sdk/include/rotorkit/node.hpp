@@ -25,5 +25,7 @@ struct NodeInfo {
 // Index of a DOF name within a node ("ux" -> 0, ..., "rz" -> 5; scalar nodes: "q" -> 0), or -1.
 int dof_index(NodeKind kind, const std::string& dof_name);
 std::string dof_name(NodeKind kind, int index);
+// The same for a node, throwing rk::Error "node 'a' has no DOF 'x' (expected ...)" when it has none.
+int dof_of(const NodeInfo& node, const std::string& dof_name);
 
 }  // namespace rk

@@ -71,6 +71,7 @@ class AssembledModel final : public System {
   template <class F>
   static void for_each_axes_block(const ElementInstance& inst, F&& f);
   void eliminate_constraints(const std::vector<std::pair<const InstanceInput*, std::vector<LinearConstraintEquation>>>& eqs);
+  void refuse_algebraic_loops() const;
 
   const ModelInput& input_;
   const Registry& registry_;

@@ -1,0 +1,1 @@
+rotorkit_add_plugin(transfer_function SOURCES transfer_function.cpp TESTS test_transfer_function.cpp)
