@@ -157,37 +157,74 @@ bool AeroCoupling::follows_moments(const Inflow& in) const {
   return false;
 }
 
-void AeroCoupling::segment(const Segment& g, const double* z, const double* zd, const double* zdd, const double* x, const double* xd,
-                           const Inflow& in, double t, const FrameMotion& f, SegmentResult& out, AcpLoads* report, const double* lambda_given) const {
+AeroCoupling::Frames AeroCoupling::frames(const FrameMotion& f, double t) const {
+  Frames fr;
+  fr.now = f;
+  if (rates_) fr.before = frame_at_(t - rate_step()), fr.after = frame_at_(t + rate_step());
+  return fr;
+}
+
+AeroCoupling::Section AeroCoupling::section(const Segment& g, const double* z, const double* zd, const double* zdd, const Frames& fr) const {
   const AeroComponent& comp = sc_.components[static_cast<std::size_t>(g.component)];
-  const Aerosegment& seg = comp.segments[static_cast<std::size_t>(g.index)];
-  const AeroComputationPoint& acp = seg.acp;
+  const AeroComputationPoint& acp = comp.segments[static_cast<std::size_t>(g.index)].acp;
   const bool two = g.b != g.a;
   auto motion = [&](const double* q, const double* qd) {
     const PointMotion a = aero::node_motion(positions_[static_cast<std::size_t>(g.a)], 0.0, q, qd);
     const PointMotion b = two ? aero::node_motion(positions_[static_cast<std::size_t>(g.b)], 0.0, q + 6, qd + 6) : a;
     return aero::linked_motion(acp.link, a, b);
   };
-
-  // Induced velocity at the undeformed ACP.
-  const double psi = rotor_ ? f.azimuth + comp.azimuth_offset : 0.0;
-  const double lambda = lambda_given ? *lambda_given : inflow_ratio(g, in, f);
-  const Eigen::Vector3d induced(0, 0, -lambda * speed_);
-  auto kinematics = [&](const double* q, const double* qd, const FrameMotion& ff) {
-    return section_kinematics(acp, comp, motion(q, qd), ff, ff.orientation * induced, sc_.air_density, sc_.speed_of_sound);
+  auto kinematics = [&](const PointMotion& pm, const FrameMotion& ff) {
+    return section_kinematics(acp, comp, pm, ff, Eigen::Vector3d::Zero(), sc_.air_density, sc_.speed_of_sound);
   };
-  SectionKinematics k = kinematics(z, zd, f);
+  Section s;
+  const PointMotion pm = motion(z, zd);
+  s.now = kinematics(pm, fr.now);
+  if (rotor_) s.sin_psi = std::sin(fr.now.azimuth + comp.azimuth_offset), s.cos_psi = std::cos(fr.now.azimuth + comp.azimuth_offset);
+  s.rotation = aero::rotation_of(pm.rotation);
+  s.Ta = aero::tangent_of(Eigen::Vector3d(z[3], z[4], z[5]));
+  if (two) s.Tb = aero::tangent_of(Eigen::Vector3d(z[9], z[10], z[11]));
   if (rates_) {
     // Time rates of the section inputs (unsteady models): the state advanced by +-h.
     // Step 1e-3 of the rotor's (or the flow's) time scale: truncation ~1e-7 of the rates, round-off
     // ~1e-10 of them (a smaller step loses the apparent-mass tangents in round-off).
-    const double h = 1e-3 * length_ / speed_;
+    const double h = rate_step();
     double zm[12], zp[12], zdm[12], zdp[12];
     for (int i = 0; i < 12; ++i) {
       zm[i] = z[i] - h * zd[i] + 0.5 * h * h * zdd[i], zp[i] = z[i] + h * zd[i] + 0.5 * h * h * zdd[i];
       zdm[i] = zd[i] - h * zdd[i], zdp[i] = zd[i] + h * zdd[i];
     }
-    section_rates(k, kinematics(zm, zdm, frame_at_(t - h)), kinematics(zp, zdp, frame_at_(t + h)), h);
+    s.before = kinematics(motion(zm, zdm), fr.before);
+    s.after = kinematics(motion(zp, zdp), fr.after);
+  }
+  return s;
+}
+
+std::vector<AeroCoupling::Section> AeroCoupling::sections(const std::vector<double>& q, const std::vector<double>& qd,
+                                                          const std::vector<double>& qdd, const Frames& fr) const {
+  std::vector<Section> out(segments_.size());
+  double z[12], zd[12], zdd[12];
+  for (std::size_t i = 0; i < segments_.size(); ++i) {
+    gather(segments_[i], q, z), gather(segments_[i], qd, zd), gather(segments_[i], qdd, zdd);
+    out[i] = section(segments_[i], z, zd, zdd, fr);
+  }
+  return out;
+}
+
+void AeroCoupling::loads(const Segment& g, const Section& s, const double* x, const double* xd, const Inflow& in, double lambda, double t,
+                         const FrameMotion& f, bool link, SegmentResult& out, AcpLoads* report) const {
+  const AeroComponent& comp = sc_.components[static_cast<std::size_t>(g.component)];
+  const Aerosegment& seg = comp.segments[static_cast<std::size_t>(g.index)];
+  const AeroComputationPoint& acp = seg.acp;
+
+  // Induced velocity at the undeformed ACP, along the shaft.
+  const double psi = rotor_ ? f.azimuth + comp.azimuth_offset : 0.0;
+  const Eigen::Vector3d induced(0, 0, -lambda * speed_);
+  SectionKinematics k = s.now;
+  add_air_velocity(k, comp, induced);
+  if (rates_) {
+    SectionKinematics before = s.before, after = s.after;
+    add_air_velocity(before, comp, induced), add_air_velocity(after, comp, induced);
+    section_rates(k, before, after, rate_step());
   }
   SectionInput& sin = k.input;
   sin.radius_fraction = rotor_ ? acp.r / sc_.radius : 0.0;
@@ -207,10 +244,21 @@ void AeroCoupling::segment(const Segment& g, const double* z, const double* zd, 
   Eigen::Vector3d eL = B.col(2), eD = -lead * B.col(1);
   if (V > 0.0) eL = (sin.ut * B.col(2) + sin.up * lead * B.col(1)) / V, eD = (-sin.ut * lead * B.col(1) + sin.up * B.col(2)) / V;
   const Eigen::Vector3d F = o.lift * eL + o.drag * eD + o.radial * B.col(0);
+  const double w = seg.width() * in.load_scale;
+  const Eigen::Vector3d Fw = w * F;
+
+  out.states.resize(na);
+  for (int i = 0; i < na; ++i) out.states[i] = g.state_scale * (xd[i] - deriv[i]);
+  out.coefficients.setZero();
+  if (rotor_) {
+    const double Fz = Fw.z(), r = acp.r;
+    out.coefficients = Eigen::Vector3d(Fz / force_scale_, Fz * r * s.sin_psi / moment_scale_, -Fz * r * s.cos_psi / moment_scale_);
+  }
+  if (!link && !report) return;
+
   const double theta = sin.theta;
   const Eigen::Vector3d chord_lead = std::cos(theta) * lead * B.col(1) + std::sin(theta) * B.col(2);
   const Eigen::Vector3d M = o.moment * lead * B.col(0) + (acp.qc_offset * chord_lead).cross(F);
-
   if (report) {
     report->psi = rotor_ ? std::fmod(std::fmod(psi, 2 * pi) + 2 * pi, 2 * pi) : 0.0;
     report->kinematics = k;
@@ -220,58 +268,50 @@ void AeroCoupling::segment(const Segment& g, const double* z, const double* zd, 
     report->force = F, report->moment = M;
     report->normal_force = F.dot(B.col(2));
   }
+  if (!link) return;
 
   // Virtual work through the link.
-  const PointMotion pm = motion(z, zd);
-  const Eigen::Vector3d arm = aero::rotation_of(pm.rotation) * acp.link.offset + acp.ea_offset * chord_lead;
-  const double w = seg.width() * in.load_scale;
-  const Eigen::Vector3d Fw = w * F, Mw = w * M + w * arm.cross(F);
+  const Eigen::Vector3d arm = s.rotation * acp.link.offset + acp.ea_offset * chord_lead;
+  const Eigen::Vector3d Mw = w * M + w * arm.cross(F);
+  const bool two = g.b != g.a;
   const double eta = two ? acp.link.eta : 0.0;
-  const Eigen::Matrix3d Ta = aero::tangent_of(Eigen::Vector3d(z[3], z[4], z[5]));
   out.link.setZero();
   out.link.segment<3>(0) = -(1 - eta) * Fw;
-  out.link.segment<3>(3) = -(1 - eta) * (Ta.transpose() * Mw);
+  out.link.segment<3>(3) = -(1 - eta) * (s.Ta.transpose() * Mw);
   if (two) {
-    const Eigen::Matrix3d Tb = aero::tangent_of(Eigen::Vector3d(z[9], z[10], z[11]));
     out.link.segment<3>(6) = -eta * Fw;
-    out.link.segment<3>(9) = -eta * (Tb.transpose() * Mw);
-  }
-  out.states.resize(na);
-  for (int i = 0; i < na; ++i) out.states[i] = g.state_scale * (xd[i] - deriv[i]);
-  out.coefficients.setZero();
-  if (rotor_) {
-    const double Fz = Fw.z(), r = acp.r;
-    out.coefficients = Eigen::Vector3d(Fz / force_scale_, Fz * r * std::sin(psi) / moment_scale_, -Fz * r * std::cos(psi) / moment_scale_);
+    out.link.segment<3>(9) = -eta * (s.Tb.transpose() * Mw);
   }
 }
 
-Eigen::Vector3d AeroCoupling::coefficients(const std::vector<double>& q, const std::vector<double>& qd, const std::vector<double>& qdd,
-                                           const Eigen::VectorXd& internal, const Eigen::VectorXd& internal_d, const Inflow& in, double t,
-                                           const FrameMotion& f) const {
+Eigen::Vector3d AeroCoupling::coefficients(const std::vector<Section>& s, const Eigen::VectorXd& internal, const Eigen::VectorXd& internal_d,
+                                           const Inflow& in, double t, const FrameMotion& f) const {
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   SegmentResult r;
-  double z[12], zd[12], zdd[12];
-  for (const auto& g : segments_) {
-    gather(g, q, z), gather(g, qd, zd), gather(g, qdd, zdd);
+  for (std::size_t i = 0; i < segments_.size(); ++i) {
+    const Segment& g = segments_[i];
     const int x0 = inflow_dofs_ + g.states;
-    segment(g, z, zd, zdd, internal.data() + x0, internal_d.data() + x0, in, t, f, r, nullptr);
+    loads(g, s[i], internal.data() + x0, internal_d.data() + x0, in, inflow_ratio(g, in, f), t, f, false, r, nullptr);
     c += r.coefficients;
   }
   return c;
 }
 
-Eigen::Vector3d AeroCoupling::solve_inflow(const std::vector<double>& q, const std::vector<double>& qd, const std::vector<double>& qdd,
-                                           const Eigen::VectorXd& internal, const Eigen::VectorXd& internal_d, Inflow in, double t,
-                                           const FrameMotion& f) const {
+Eigen::Vector3d AeroCoupling::solve_inflow(const std::vector<Section>& s, const Eigen::VectorXd& internal, const Eigen::VectorXd& internal_d,
+                                           Inflow in, double t, const FrameMotion& f) const {
   auto L = [&](const Eigen::Vector3d& c) {
     in.drive = {c[0], c[1], c[2]};
-    return coefficients(q, qd, qdd, internal, internal_d, in, t, f);
+    return coefficients(s, internal, internal_d, in, t, f);
   };
   const Eigen::Vector3d L0 = L(Eigen::Vector3d::Zero());
   // 1. The thrust, bracketed: h(ct) = ct - CT(ct) is negative at 0 and positive at CT(0) when more
   //    induced inflow means less thrust (Illinois false position, moments held at CT(0)'s).
   Eigen::Vector3d c(0.0, L0[1], L0[2]);
-  auto h = [&](double ct) { return ct - L(Eigen::Vector3d(ct, L0[1], L0[2]))[0]; };
+  Eigen::Vector3d last = L0;  // the loads at the thrust h() last tried
+  auto h = [&](double ct) {
+    last = L(Eigen::Vector3d(ct, L0[1], L0[2]));
+    return ct - last[0];
+  };
   if (L0[0] != 0.0) {
     double a = 0.0, ha = -L0[0], b = L0[0], hb = h(b);
     for (int grow = 0; grow < 8 && ha * hb > 0.0; ++grow) b *= 2.0, hb = h(b);
@@ -303,7 +343,8 @@ Eigen::Vector3d AeroCoupling::solve_inflow(const std::vector<double>& q, const s
   //    do not depend on the moments, the consistent moments are those of the solved thrust.
   in.drive = {c[0], c[1], c[2]};
   if (!follows_moments(in)) {
-    const Eigen::Vector3d Lc = L(c);
+    // The moments do not change the inflow: those of the last trial (at c[0]) are consistent.
+    const Eigen::Vector3d Lc = L0[0] != 0.0 ? last : L(c);
     return {c[0], Lc[1], Lc[2]};
   }
   for (int it = 0; it < 30; ++it) {
@@ -334,9 +375,10 @@ void AeroCoupling::evaluate(const ElementState& st, ElementResult& res) const {
   const double t = st.time;
   Inflow in = inflow_at(f, X.data());
   in.load_scale = st.load_scale;
-  Eigen::Vector3d drive = Eigen::Vector3d::Zero();
+  const Frames fr = frames(f, t);
+  const std::vector<Section> base = sections(q, qd, qdd, fr);
   if (consistent_) {
-    drive = solve_inflow(q, qd, qdd, X, Xd, in, t, f);
+    const Eigen::Vector3d drive = solve_inflow(base, X, Xd, in, t, f);
     in.drive = {drive[0], drive[1], drive[2]};
   }
   const bool moments = follows_moments(in);
@@ -351,13 +393,14 @@ void AeroCoupling::evaluate(const ElementState& st, ElementResult& res) const {
   SegmentResult r, rp, rm;
   double z[12], zd[12], zdd[12];
   std::vector<double> xs(static_cast<std::size_t>(std::max(na, 1))), inflow_vars(static_cast<std::size_t>(std::max(nv, 1)));
-  for (const auto& g : segments_) {
-    gather(g, q, z), gather(g, qd, zd), gather(g, qdd, zdd);
+  for (std::size_t si = 0; si < segments_.size(); ++si) {
+    const Segment& g = segments_[si];
+    const Section& sec = base[si];
     const int x0 = inflow_dofs_ + g.states;
     const double* x = X.data() + x0;
     const double* xd = Xd.data() + x0;
     const double lambda = inflow_ratio(g, in, f);  // the same for every perturbation of the structure
-    segment(g, z, zd, zdd, x, xd, in, t, f, r, nullptr, &lambda);
+    loads(g, sec, x, xd, in, lambda, t, f, true, r, nullptr);
     const bool two = g.b != g.a;
     const int links = two ? 12 : 6;
     auto row = [&](int i) { return i < 6 ? 6 * g.a + i : 6 * g.b + (i - 6); };
@@ -365,6 +408,7 @@ void AeroCoupling::evaluate(const ElementState& st, ElementResult& res) const {
     for (int i = 0; i < na; ++i) res.residual[N + x0 + i] += r.states[i];
     total += r.coefficients;
     if (!jac) continue;
+    gather(g, q, z), gather(g, qd, zd), gather(g, qdd, zdd);
 
     // Central differences of this segment's outputs (link forces, state rows, load coefficients).
     auto add_column = [&](Eigen::MatrixXd& A, Eigen::MatrixXd& Lc, int col, double d) {
@@ -385,9 +429,9 @@ void AeroCoupling::evaluate(const ElementState& st, ElementResult& res) const {
         const double d = fd_step * std::max(std::abs(v[j]), ref);
         const double keep = v[j];
         v[j] = keep + d;
-        segment(g, z, zd, zdd, x, xd, in, t, f, rp, nullptr, &lambda);
+        loads(g, section(g, z, zd, zdd, fr), x, xd, in, lambda, t, f, true, rp, nullptr);
         v[j] = keep - d;
-        segment(g, z, zd, zdd, x, xd, in, t, f, rm, nullptr, &lambda);
+        loads(g, section(g, z, zd, zdd, fr), x, xd, in, lambda, t, f, true, rm, nullptr);
         v[j] = keep;
         add_column(A, Lc, row(j), d);
       }
@@ -397,9 +441,9 @@ void AeroCoupling::evaluate(const ElementState& st, ElementResult& res) const {
       std::copy(x, x + na, xs.begin());
       const double d = fd_step * std::max(std::abs(x[j]), 1.0);
       xs[static_cast<std::size_t>(j)] = x[j] + d;
-      segment(g, z, zd, zdd, xs.data(), xd, in, t, f, rp, nullptr, &lambda);
+      loads(g, sec, xs.data(), xd, in, lambda, t, f, true, rp, nullptr);
       xs[static_cast<std::size_t>(j)] = x[j] - d;
-      segment(g, z, zd, zdd, xs.data(), xd, in, t, f, rm, nullptr, &lambda);
+      loads(g, sec, xs.data(), xd, in, lambda, t, f, true, rm, nullptr);
       add_column(res.K, Lz, N + x0 + j, d);
       res.C(N + x0 + j, N + x0 + j) += g.state_scale;
     }
@@ -414,15 +458,15 @@ void AeroCoupling::evaluate(const ElementState& st, ElementResult& res) const {
         std::vector<double> plus = inflow_vars, minus = inflow_vars;
         plus[static_cast<std::size_t>(j)] += d, minus[static_cast<std::size_t>(j)] -= d;
         ip.states = plus.data(), im.states = minus.data();
-        segment(g, z, zd, zdd, x, xd, ip, t, f, rp, nullptr);
-        segment(g, z, zd, zdd, x, xd, im, t, f, rm, nullptr);
+        loads(g, sec, x, xd, ip, inflow_ratio(g, ip, f), t, f, true, rp, nullptr);
+        loads(g, sec, x, xd, im, inflow_ratio(g, im, f), t, f, true, rm, nullptr);
       } else {
         double* dp = j == 0 ? &ip.drive.ct : j == 1 ? &ip.drive.cl : &ip.drive.cm;
         double* dm = j == 0 ? &im.drive.ct : j == 1 ? &im.drive.cl : &im.drive.cm;
         d = fd_step * std::max(std::abs(*dp), 1e-3);
         *dp += d, *dm -= d;
-        segment(g, z, zd, zdd, x, xd, ip, t, f, rp, nullptr);
-        segment(g, z, zd, zdd, x, xd, im, t, f, rm, nullptr);
+        loads(g, sec, x, xd, ip, inflow_ratio(g, ip, f), t, f, true, rp, nullptr);
+        loads(g, sec, x, xd, im, inflow_ratio(g, im, f), t, f, true, rm, nullptr);
       }
       add_column(Rv, Lv, j, d);
     }
@@ -500,8 +544,9 @@ void AeroCoupling::report(const ElementState& st, int index, AeroLoads& out) con
   const FrameMotion& f = st.frame;
   Inflow in = inflow_at(f, X.data());
   in.load_scale = st.load_scale;
+  const std::vector<Section> base = sections(q, qd, qdd, frames(f, st.time));
   if (consistent_) {
-    const Eigen::Vector3d c = solve_inflow(q, qd, qdd, X, Xd, in, st.time, f);
+    const Eigen::Vector3d c = solve_inflow(base, X, Xd, in, st.time, f);
     in.drive = {c[0], c[1], c[2]};
   }
   RotorAeroLoads rotor;
@@ -509,13 +554,12 @@ void AeroCoupling::report(const ElementState& st, int index, AeroLoads& out) con
   Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero(), total = Eigen::Vector3d::Zero();
   double lambda_area = 0.0, area = 0.0;
   SegmentResult r;
-  double z[12], zd[12], zdd[12];
-  for (const auto& g : segments_) {
-    gather(g, q, z), gather(g, qd, zd), gather(g, qdd, zdd);
+  for (std::size_t si = 0; si < segments_.size(); ++si) {
+    const Segment& g = segments_[si];
     const int x0 = inflow_dofs_ + g.states;
     AcpLoads a;
     a.supercomponent = index, a.component = g.component, a.segment = g.index;
-    segment(g, z, zd, zdd, X.data() + x0, Xd.data() + x0, in, st.time, f, r, &a);
+    loads(g, base[si], X.data() + x0, Xd.data() + x0, in, inflow_ratio(g, in, f), st.time, f, false, r, &a);
     const Aerosegment& seg = sc_.components[static_cast<std::size_t>(g.component)].segments[static_cast<std::size_t>(g.index)];
     const double w = seg.width() * in.load_scale;
     force += w * a.force;

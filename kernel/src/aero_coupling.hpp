@@ -53,20 +53,37 @@ class AeroCoupling final : public Element {
     Eigen::Vector3d coefficients = Eigen::Vector3d::Zero();                   // contribution to (CT, cl, cm) of the inflow convention
   };
 
-  // One segment's loads. `lambda`: its induced inflow ratio when the caller has it (nullptr: from `in`).
-  void segment(const Segment& g, const double* z, const double* zd, const double* zdd, const double* x, const double* xd, const Inflow& in,
-               double t, const FrameMotion& f, SegmentResult& out, AcpLoads* report, const double* lambda = nullptr) const;
+  // The motion-dependent part of a segment at zero induced velocity: the section's kinematics
+  // (and, for stateful airloads, the kinematics at t -+ h for the time rates), the link point's
+  // rotation and the nodes' tangent operators for the virtual work. The inflow is added after
+  // (add_air_velocity), so the inflow solve does not redo the structural kinematics.
+  struct Section {
+    SectionKinematics now, before, after;
+    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity(), Ta = Eigen::Matrix3d::Identity(), Tb = Eigen::Matrix3d::Identity();
+    double sin_psi = 0.0, cos_psi = 1.0;  // rotor blades: of the ACP's azimuth (the moment coefficients' arms)
+  };
+  // The frame at t and, for the rates, at t -+ rate_step().
+  struct Frames {
+    FrameMotion now, before, after;
+  };
+  Frames frames(const FrameMotion& f, double t) const;
+  double rate_step() const { return 1e-3 * length_ / speed_; }
+  Section section(const Segment& g, const double* z, const double* zd, const double* zdd, const Frames& fr) const;
+  std::vector<Section> sections(const std::vector<double>& q, const std::vector<double>& qd, const std::vector<double>& qdd,
+                                const Frames& fr) const;
+  // A segment's loads with section `s` at induced inflow ratio `lambda`; `link`: with the
+  // generalised forces on the link DOFs (else only the state rows and load coefficients).
+  void loads(const Segment& g, const Section& s, const double* x, const double* xd, const Inflow& in, double lambda, double t,
+             const FrameMotion& f, bool link, SegmentResult& out, AcpLoads* report) const;
   double inflow_ratio(const Segment& g, const Inflow& in, const FrameMotion& f) const;
   bool follows_moments(const Inflow& in) const;
   Inflow inflow_at(const FrameMotion& f, const double* dofs) const;
-  // The rotor load coefficients of all segments at inflow `in` (and each segment's result).
-  Eigen::Vector3d coefficients(const std::vector<double>& q, const std::vector<double>& qd, const std::vector<double>& qdd,
-                               const Eigen::VectorXd& internal, const Eigen::VectorXd& internal_d, const Inflow& in, double t,
-                               const FrameMotion& f) const;
+  // The rotor load coefficients of all segments at inflow `in`.
+  Eigen::Vector3d coefficients(const std::vector<Section>& s, const Eigen::VectorXd& internal, const Eigen::VectorXd& internal_d,
+                               const Inflow& in, double t, const FrameMotion& f) const;
   // Consistent loads for a stateless inflow model: c = coefficients(c).
-  Eigen::Vector3d solve_inflow(const std::vector<double>& q, const std::vector<double>& qd, const std::vector<double>& qdd,
-                               const Eigen::VectorXd& internal, const Eigen::VectorXd& internal_d, Inflow in, double t,
-                               const FrameMotion& f) const;
+  Eigen::Vector3d solve_inflow(const std::vector<Section>& s, const Eigen::VectorXd& internal, const Eigen::VectorXd& internal_d, Inflow in,
+                               double t, const FrameMotion& f) const;
   void gather(const Segment& g, const std::vector<double>& all, double* z) const;
 
   const Supercomponent& sc_;

@@ -94,6 +94,19 @@ SectionKinematics section_kinematics(const AeroComputationPoint& acp, const Aero
   return k;
 }
 
+void add_air_velocity(SectionKinematics& k, const AeroComponent& component, const Eigen::Vector3d& air) {
+  const Eigen::Matrix3d& B = k.axes;
+  const double lead = component.lead >= 0 ? 1.0 : -1.0;
+  SectionInput& in = k.input;
+  in.ut -= lead * air.dot(B.col(1));
+  in.up += air.dot(B.col(2));
+  in.ur += air.dot(B.col(0));
+  k.speed = std::hypot(in.ut, in.up);
+  in.mach = k.speed / in.speed_of_sound;
+  k.alpha = airloads::alpha_of(in);
+  k.dynamic_pressure = 0.5 * in.air_density * k.speed * k.speed;
+}
+
 double section_rates(SectionKinematics& at, const SectionKinematics& minus, const SectionKinematics& plus, double h) {
   at.input.ut_dot = (plus.input.ut - minus.input.ut) / (2 * h);
   at.input.up_dot = (plus.input.up - minus.input.up) / (2 * h);

@@ -25,19 +25,41 @@ class UniformMomentum final : public rk::Inflow {
 
   double inflow_ratio(const rk::RotorCondition& c, const rk::RotorLoads& l, std::span<const double>, double r,
                       double psi) const override {
-    const double li = kappa_ * rk::momentum::glauert_induced_inflow(l.ct, c.mu, c.mu_z);
-    if (variation_ == "none") return li;
-    const double chi = rk::momentum::wake_skew(c.mu, c.mu_z + li);
-    double kx = 0.0, ky = 0.0;
-    if (variation_ == "drees") {
-      // Drees (1949): kx = 4/3 (1 - cos chi - 1.8 mu^2) / sin chi, ky = -2 mu; 1 - cos chi over
-      // sin chi written as tan(chi/2), which stays finite in hover.
-      kx = (4.0 / 3.0) * (std::tan(0.5 * chi) - (c.mu == 0.0 ? 0.0 : 1.8 * c.mu * c.mu / std::sin(chi)));
-      ky = -2.0 * c.mu;
-    } else {
-      kx = 15.0 * std::numbers::pi / 32.0 * std::tan(0.5 * chi);  // Pitt & Peters (1981)
+    const Disk& d = disk(c, l);
+    return d.li * (1.0 + d.kx * r * std::cos(psi) + d.ky * r * std::sin(psi));
+  }
+
+ private:
+  // The mean induced inflow and its first-harmonic gradients for one flight condition and thrust.
+  struct Disk {
+    const UniformMomentum* model = nullptr;  // with its parameters: a later model may reuse the address
+    std::string variation;
+    double kappa = 0.0, ct = 0.0, mu = 0.0, mu_z = 0.0;
+    double li = 0.0, kx = 0.0, ky = 0.0;
+  };
+  // A coupled rotor asks for the inflow at every ACP with the same loads: the last disk solved on
+  // this thread is kept (a memo of a pure function, so results do not depend on call order).
+  const Disk& disk(const rk::RotorCondition& c, const rk::RotorLoads& l) const {
+    thread_local Disk last;
+    if (last.model == this && last.kappa == kappa_ && last.variation == variation_ && last.ct == l.ct && last.mu == c.mu &&
+        last.mu_z == c.mu_z)
+      return last;
+    Disk d;
+    d.model = this, d.variation = variation_, d.kappa = kappa_, d.ct = l.ct, d.mu = c.mu, d.mu_z = c.mu_z;
+    d.li = kappa_ * rk::momentum::glauert_induced_inflow(l.ct, c.mu, c.mu_z);
+    if (variation_ != "none") {
+      const double chi = rk::momentum::wake_skew(c.mu, c.mu_z + d.li);
+      if (variation_ == "drees") {
+        // Drees (1949): kx = 4/3 (1 - cos chi - 1.8 mu^2) / sin chi, ky = -2 mu; 1 - cos chi over
+        // sin chi written as tan(chi/2), which stays finite in hover.
+        d.kx = (4.0 / 3.0) * (std::tan(0.5 * chi) - (c.mu == 0.0 ? 0.0 : 1.8 * c.mu * c.mu / std::sin(chi)));
+        d.ky = -2.0 * c.mu;
+      } else {
+        d.kx = 15.0 * std::numbers::pi / 32.0 * std::tan(0.5 * chi);  // Pitt & Peters (1981)
+      }
     }
-    return li * (1.0 + kx * r * std::cos(psi) + ky * r * std::sin(psi));
+    last = d;
+    return last;
   }
 
  private:

@@ -205,6 +205,12 @@ SectionKinematics section_kinematics(const AeroComputationPoint& acp, const Aero
                                      const FrameMotion& frame, const Eigen::Vector3d& air_velocity_global, double air_density,
                                      double speed_of_sound);
 
+// The kinematics with a uniform air velocity `air` (F's axes, m/s) added: ut, up, ur, the speed,
+// Mach number, angle of attack and dynamic pressure (what section_kinematics gives with that
+// velocity added to the air's, to round-off). The coupling adds the induced velocity this way, so
+// the inflow solve does not redo the structural kinematics.
+void add_air_velocity(SectionKinematics& k, const AeroComponent& component, const Eigen::Vector3d& air);
+
 // ut_dot, up_dot, theta_ddot (and the angle-of-attack rate, returned) by central differences of
 // the kinematics at t - h and t + h (the caller evaluates them with the state advanced by
 // q +- h q' + h^2/2 q'', q' +- h q''; truncation O(h^2)).
