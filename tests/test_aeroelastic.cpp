@@ -562,7 +562,12 @@ TEST_CASE("Caradonna-Tung hover: CT with uniform momentum and with Peters-He inf
     return rotor_loads(*m.model, ctx.st).ct;
   };
   const double uniform = ct_of("type = \"uniform_momentum\"", true), uniform_no_loss = ct_of("type = \"uniform_momentum\"", false);
-  const double peters_he = ct_of("type = \"peters_he\", harmonics = 4, max_power = 8", true);
+  // Peters-He driven by the blades' section loads projected on its shape functions. A steady
+  // solution in the rotating frame (static) can hold only its axisymmetric states steady: the
+  // loads of two blades at fixed azimuths also force the m = 2, 4 states, which in the real
+  // rotor turn with the blades at 2/rev and respond ~1/(2 m K V^-1) ~ 20 times less than their
+  // steady value. So hover by `static` takes harmonics = 0 (radial shapes to r^8).
+  const double peters_he = ct_of("type = \"peters_he\", harmonics = 0, max_power = 8", true);
   WARN(fmt::format("Caradonna-Tung: CT with tip loss: uniform momentum {:.5f} ({:+.1f} % vs measured 0.00459), Peters-He {:.5f} ({:+.1f} %); "
                    "uniform momentum without tip loss {:.5f}",
                    uniform, 100 * (uniform / 0.00459 - 1), peters_he, 100 * (peters_he / 0.00459 - 1), uniform_no_loss));

@@ -249,10 +249,11 @@ void AeroCoupling::loads(const Segment& g, const Section& s, const double* x, co
 
   out.states.resize(na);
   for (int i = 0; i < na; ++i) out.states[i] = g.state_scale * (xd[i] - deriv[i]);
-  out.coefficients.setZero();
+  out.coefficients.setZero(), out.thrust = 0.0;
   if (rotor_) {
     const double Fz = Fw.z(), r = acp.r;
-    out.coefficients = Eigen::Vector3d(Fz / force_scale_, Fz * r * s.sin_psi / moment_scale_, -Fz * r * s.cos_psi / moment_scale_);
+    out.thrust = Fz / force_scale_;
+    out.coefficients = Eigen::Vector3d(out.thrust, Fz * r * s.sin_psi / moment_scale_, -Fz * r * s.cos_psi / moment_scale_);
   }
   if (!link && !report) return;
 
@@ -386,35 +387,119 @@ void AeroCoupling::evaluate(const ElementState& st, ElementResult& res) const {
   const bool jac = res.want_jacobians;
   // The inflow variables: the model's states, the lagged coefficients, or the consistent ones.
   const int nv = inflow_states_ > 0 ? inflow_states_ : (rotor_ && sc_.inflow_model) ? 3 : 0;
-  Eigen::MatrixXd Lz, Lzd, Lzdd, Rv, Lv;  // dCT/d(local DOFs) (K, C, M parts), dR/dv, dCT/dv
-  if (jac) Lz.setZero(3, n), Lzd.setZero(3, n), Lzdd.setZero(3, n), Rv.setZero(n, nv), Lv.setZero(3, nv);
-
+  // 1. Every segment's loads at this state: the residual, the rotor's totals and each section's
+  //    share of the thrust (for inflow models that resolve the disk loading).
+  const std::size_t ns = segments_.size();
   Eigen::Vector3d total = Eigen::Vector3d::Zero();
   SegmentResult r, rp, rm;
+  std::vector<double> lambdas(ns);
+  std::vector<SectionThrust> thrusts(ns);
+  for (std::size_t si = 0; si < ns; ++si) {
+    const Segment& g = segments_[si];
+    const int x0 = inflow_dofs_ + g.states;
+    lambdas[si] = inflow_ratio(g, in, f);  // the same for every perturbation of the structure
+    loads(g, base[si], X.data() + x0, Xd.data() + x0, in, lambdas[si], t, f, true, r, nullptr);
+    const int links = g.b != g.a ? 12 : 6;
+    for (int i = 0; i < links; ++i) res.residual[i < 6 ? 6 * g.a + i : 6 * g.b + (i - 6)] += r.link[i];
+    for (int i = 0; i < na; ++i) res.residual[N + x0 + i] += r.states[i];
+    total += r.coefficients;
+    const AeroComponent& comp = sc_.components[static_cast<std::size_t>(g.component)];
+    thrusts[si] = {comp.segments[static_cast<std::size_t>(g.index)].acp.r / std::max(sc_.radius, 1e-300), f.azimuth + comp.azimuth_offset,
+                   r.thrust};
+  }
+
+  // 2. The inflow states' rows S (x' - f(x, loads)) = 0 and, for the tangents, their derivatives
+  //    by the loads: by each section's thrust share (W, models that read the sections) or by CT,
+  //    cl, cm (FL).
+  const int v0 = N;  // first inflow DOF (when the inflow has DOFs)
+  const bool per_section = inflow_states_ > 0 && sc_.inflow_model->uses_section_loads();
+  const double S = rotor_ && sc_.omega > 0 ? force_scale_ / sc_.omega : 1.0;
+  Eigen::MatrixXd Fx, FL, W, Fv;  // df/dx; df/d(CT, cl, cm); -S df/dc_q per section; -S sum_q df/dc_q dc_q/dv
+  if (inflow_states_ > 0) {
+    RotorLoads drive{total[0], total[1], total[2]};
+    if (per_section) drive.sections = thrusts;
+    std::vector<double> fx(static_cast<std::size_t>(nv)), fp(fx.size()), fm(fx.size());
+    const std::span<const double> xs_in(in.states, static_cast<std::size_t>(nv));
+    sc_.inflow_model->derivatives(in.condition, drive, xs_in, fx);
+    for (int i = 0; i < nv; ++i) res.residual[v0 + i] += S * (Xd[i] - fx[static_cast<std::size_t>(i)]);
+    if (jac) {
+      auto column = [&](Eigen::MatrixXd& A, int j, double d) {
+        for (int i = 0; i < nv; ++i) A(i, j) = (fp[static_cast<std::size_t>(i)] - fm[static_cast<std::size_t>(i)]) / (2 * d);
+      };
+      Fx.resize(nv, nv);
+      if (!sc_.inflow_model->state_jacobian(in.condition, drive, xs_in, Fx)) {
+        std::vector<double> p(in.states, in.states + nv);
+        for (int j = 0; j < nv; ++j) {
+          const double d = fd_step * std::max(std::abs(p[static_cast<std::size_t>(j)]), 1e-3), keep = p[static_cast<std::size_t>(j)];
+          p[static_cast<std::size_t>(j)] = keep + d;
+          sc_.inflow_model->derivatives(in.condition, drive, p, fp);
+          p[static_cast<std::size_t>(j)] = keep - d;
+          sc_.inflow_model->derivatives(in.condition, drive, p, fm);
+          p[static_cast<std::size_t>(j)] = keep;
+          column(Fx, j, d);
+        }
+      }
+      if (per_section) {
+        // One section's share moved by +-d moves the totals with it (its arms r sin psi, -r cos psi).
+        W.resize(nv, static_cast<Eigen::Index>(ns)), Fv.setZero(nv, nv);
+        const double d = fd_step * std::max(std::abs(total[0]), 1e-3);
+        for (std::size_t si = 0; si < ns; ++si) {
+          SectionThrust& q = thrusts[si];
+          const Eigen::Vector3d arm(1.0, q.r * std::sin(q.psi), -q.r * std::cos(q.psi));
+          const double keep = q.ct;
+          for (const double sign : {1.0, -1.0}) {
+            q.ct = keep + sign * d;
+            const Eigen::Vector3d c = total + sign * d * arm;
+            RotorLoads moved{c[0], c[1], c[2], thrusts};
+            sc_.inflow_model->derivatives(in.condition, moved, xs_in, sign > 0 ? fp : fm);
+          }
+          q.ct = keep;
+          column(W, static_cast<int>(si), d);
+        }
+        W *= -S;
+      } else {
+        FL.resize(nv, 3);
+        for (int j = 0; j < 3; ++j) {
+          RotorLoads lp = drive, lm = drive;
+          double* a = j == 0 ? &lp.ct : j == 1 ? &lp.cl : &lp.cm;
+          double* b = j == 0 ? &lm.ct : j == 1 ? &lm.cl : &lm.cm;
+          const double d = fd_step * std::max(std::abs(*a), 1e-3);
+          *a += d, *b -= d;
+          sc_.inflow_model->derivatives(in.condition, lp, xs_in, fp);
+          sc_.inflow_model->derivatives(in.condition, lm, xs_in, fm);
+          column(FL, j, d);
+        }
+      }
+    }
+  } else if (rotor_ && sc_.inflow_model && !consistent_) {
+    // S (tau c' + c - CT(q, q', c)) = 0, thrust row in N, moment rows in N m.
+    const Eigen::Vector3d S3(force_scale_, moment_scale_, moment_scale_);
+    for (int i = 0; i < 3; ++i) res.residual[v0 + i] += S3[i] * (sc_.inflow_time_constant * Xd[i] + X[i] - total[i]);
+  }
+  if (!jac) return;
+
+  // 3. Tangents: central differences local to each segment (link forces, state rows, load
+  //    coefficients), chained into the inflow rows.
+  Eigen::MatrixXd Lz, Lzd, Lzdd, Rv, Lv;  // dCT/d(local DOFs) (K, C, M parts), dR/dv, dCT/dv
+  Lz.setZero(3, n), Lzd.setZero(3, n), Lzdd.setZero(3, n), Rv.setZero(n, nv), Lv.setZero(3, nv);
   double z[12], zd[12], zdd[12];
   std::vector<double> xs(static_cast<std::size_t>(std::max(na, 1))), inflow_vars(static_cast<std::size_t>(std::max(nv, 1)));
-  for (std::size_t si = 0; si < segments_.size(); ++si) {
+  for (std::size_t si = 0; si < ns; ++si) {
     const Segment& g = segments_[si];
     const Section& sec = base[si];
     const int x0 = inflow_dofs_ + g.states;
     const double* x = X.data() + x0;
     const double* xd = Xd.data() + x0;
-    const double lambda = inflow_ratio(g, in, f);  // the same for every perturbation of the structure
-    loads(g, sec, x, xd, in, lambda, t, f, true, r, nullptr);
-    const bool two = g.b != g.a;
-    const int links = two ? 12 : 6;
+    const double lambda = lambdas[si];
+    const int links = g.b != g.a ? 12 : 6;
     auto row = [&](int i) { return i < 6 ? 6 * g.a + i : 6 * g.b + (i - 6); };
-    for (int i = 0; i < links; ++i) res.residual[row(i)] += r.link[i];
-    for (int i = 0; i < na; ++i) res.residual[N + x0 + i] += r.states[i];
-    total += r.coefficients;
-    if (!jac) continue;
     gather(g, q, z), gather(g, qd, zd), gather(g, qdd, zdd);
-
-    // Central differences of this segment's outputs (link forces, state rows, load coefficients).
-    auto add_column = [&](Eigen::MatrixXd& A, Eigen::MatrixXd& Lc, int col, double d) {
+    // `inflow_rows`: where this segment's thrust share reaches the inflow rows (per_section).
+    auto add_column = [&](Eigen::MatrixXd& A, Eigen::MatrixXd& Lc, int col, double d, Eigen::MatrixXd& inflow_rows, int row0) {
       for (int i = 0; i < links; ++i) A(row(i), col) += (rp.link[i] - rm.link[i]) / (2 * d);
       for (int i = 0; i < na; ++i) A(N + x0 + i, col) += (rp.states[i] - rm.states[i]) / (2 * d);
       Lc.col(col) += (rp.coefficients - rm.coefficients) / (2 * d);
+      if (per_section) inflow_rows.block(row0, col, nv, 1) += W.col(static_cast<Eigen::Index>(si)) * ((rp.thrust - rm.thrust) / (2 * d));
     };
     for (int level = 0; level < 3; ++level) {
       if (level == 2 && !rates_) break;
@@ -433,7 +518,7 @@ void AeroCoupling::evaluate(const ElementState& st, ElementResult& res) const {
         v[j] = keep - d;
         loads(g, section(g, z, zd, zdd, fr), x, xd, in, lambda, t, f, true, rm, nullptr);
         v[j] = keep;
-        add_column(A, Lc, row(j), d);
+        add_column(A, Lc, row(j), d, A, v0);
       }
     }
     // Airloads states: K columns from differences, C analytic (S on the state's own row).
@@ -444,7 +529,7 @@ void AeroCoupling::evaluate(const ElementState& st, ElementResult& res) const {
       loads(g, sec, xs.data(), xd, in, lambda, t, f, true, rp, nullptr);
       xs[static_cast<std::size_t>(j)] = x[j] - d;
       loads(g, sec, xs.data(), xd, in, lambda, t, f, true, rm, nullptr);
-      add_column(res.K, Lz, N + x0 + j, d);
+      add_column(res.K, Lz, N + x0 + j, d, res.K, v0);
       res.C(N + x0 + j, N + x0 + j) += g.state_scale;
     }
     // The inflow variables (a stateless model's moment coefficients only when it uses them).
@@ -452,82 +537,45 @@ void AeroCoupling::evaluate(const ElementState& st, ElementResult& res) const {
       if (inflow_states_ == 0 && j > 0 && !moments) continue;
       Inflow ip = in, im = in;
       double d = 0.0;
+      std::vector<double> plus, minus;
       if (inflow_states_ > 0) {
         std::copy(in.states, in.states + nv, inflow_vars.begin());
         d = fd_step * std::max(std::abs(in.states[j]), 1e-3);
-        std::vector<double> plus = inflow_vars, minus = inflow_vars;
+        plus = inflow_vars, minus = inflow_vars;
         plus[static_cast<std::size_t>(j)] += d, minus[static_cast<std::size_t>(j)] -= d;
         ip.states = plus.data(), im.states = minus.data();
-        loads(g, sec, x, xd, ip, inflow_ratio(g, ip, f), t, f, true, rp, nullptr);
-        loads(g, sec, x, xd, im, inflow_ratio(g, im, f), t, f, true, rm, nullptr);
       } else {
         double* dp = j == 0 ? &ip.drive.ct : j == 1 ? &ip.drive.cl : &ip.drive.cm;
         double* dm = j == 0 ? &im.drive.ct : j == 1 ? &im.drive.cl : &im.drive.cm;
         d = fd_step * std::max(std::abs(*dp), 1e-3);
         *dp += d, *dm -= d;
-        loads(g, sec, x, xd, ip, inflow_ratio(g, ip, f), t, f, true, rp, nullptr);
-        loads(g, sec, x, xd, im, inflow_ratio(g, im, f), t, f, true, rm, nullptr);
       }
-      add_column(Rv, Lv, j, d);
+      loads(g, sec, x, xd, ip, inflow_ratio(g, ip, f), t, f, true, rp, nullptr);
+      loads(g, sec, x, xd, im, inflow_ratio(g, im, f), t, f, true, rm, nullptr);
+      add_column(Rv, Lv, j, d, Fv, 0);
     }
   }
 
   if (!(rotor_ && sc_.inflow_model)) return;
-  const int v0 = N;  // first inflow DOF (when the inflow has DOFs)
   if (inflow_states_ > 0) {
-    // S (x' - f(x, CT(q, q', x))) = 0.
-    const Inflow& m = in;
-    const RotorLoads loads{total[0], total[1], total[2]};
-    std::vector<double> fx(static_cast<std::size_t>(nv));
-    const std::span<const double> xs_in(m.states, static_cast<std::size_t>(nv));
-    sc_.inflow_model->derivatives(m.condition, loads, xs_in, fx);
-    const double S = force_scale_ / sc_.omega;
-    for (int i = 0; i < nv; ++i) res.residual[v0 + i] += S * (Xd[i] - fx[static_cast<std::size_t>(i)]);
-    if (!jac) return;
-    // df/dx at fixed loads, and df/d(CT, cl, cm).
-    Eigen::MatrixXd Fx(nv, nv), FL(nv, 3);
-    if (!sc_.inflow_model->state_jacobian(m.condition, loads, xs_in, Fx)) {
-      std::vector<double> p(m.states, m.states + nv), fp(static_cast<std::size_t>(nv)), fm(static_cast<std::size_t>(nv));
-      for (int j = 0; j < nv; ++j) {
-        const double d = fd_step * std::max(std::abs(p[static_cast<std::size_t>(j)]), 1e-3), keep = p[static_cast<std::size_t>(j)];
-        p[static_cast<std::size_t>(j)] = keep + d;
-        sc_.inflow_model->derivatives(m.condition, loads, p, fp);
-        p[static_cast<std::size_t>(j)] = keep - d;
-        sc_.inflow_model->derivatives(m.condition, loads, p, fm);
-        p[static_cast<std::size_t>(j)] = keep;
-        for (int i = 0; i < nv; ++i) Fx(i, j) = (fp[static_cast<std::size_t>(i)] - fm[static_cast<std::size_t>(i)]) / (2 * d);
-      }
+    if (!per_section) {
+      res.K.middleRows(v0, nv) -= S * FL * Lz;
+      res.C.middleRows(v0, nv) -= S * FL * Lzd;
+      res.M.middleRows(v0, nv) -= S * FL * Lzdd;
+      Fv = -S * FL * Lv;
     }
-    for (int j = 0; j < 3; ++j) {
-      RotorLoads lp = loads, lm = loads;
-      double* a = j == 0 ? &lp.ct : j == 1 ? &lp.cl : &lp.cm;
-      double* b = j == 0 ? &lm.ct : j == 1 ? &lm.cl : &lm.cm;
-      const double d = fd_step * std::max(std::abs(*a), 1e-3);
-      *a += d, *b -= d;
-      std::vector<double> fp(static_cast<std::size_t>(nv)), fm(static_cast<std::size_t>(nv));
-      sc_.inflow_model->derivatives(m.condition, lp, xs_in, fp);
-      sc_.inflow_model->derivatives(m.condition, lm, xs_in, fm);
-      for (int i = 0; i < nv; ++i) FL(i, j) = (fp[static_cast<std::size_t>(i)] - fm[static_cast<std::size_t>(i)]) / (2 * d);
-    }
-    res.K.middleRows(v0, nv) -= S * FL * Lz;
-    res.C.middleRows(v0, nv) -= S * FL * Lzd;
-    res.M.middleRows(v0, nv) -= S * FL * Lzdd;
-    res.K.block(v0, v0, nv, nv) -= S * (Fx + FL * Lv);
+    res.K.block(v0, v0, nv, nv) += Fv - S * Fx;
     res.C.block(v0, v0, nv, nv) += S * Eigen::MatrixXd::Identity(nv, nv);
     res.K.middleCols(v0, nv) += Rv;
   } else if (!consistent_) {
-    // S (tau c' + c - CT(q, q', c)) = 0, thrust row in N, moment rows in N m.
-    const double tau = sc_.inflow_time_constant;
-    const Eigen::Vector3d S(force_scale_, moment_scale_, moment_scale_);
-    for (int i = 0; i < 3; ++i) res.residual[v0 + i] += S[i] * (tau * Xd[i] + X[i] - total[i]);
-    if (!jac) return;
-    res.K.middleRows(v0, 3) -= S.asDiagonal() * Lz;
-    res.C.middleRows(v0, 3) -= S.asDiagonal() * Lzd;
-    res.M.middleRows(v0, 3) -= S.asDiagonal() * Lzdd;
-    res.K.block(v0, v0, 3, 3) += S.asDiagonal() * (Eigen::Matrix3d::Identity() - Lv);
-    res.C.block(v0, v0, 3, 3) += tau * Eigen::Matrix3d(S.asDiagonal());
+    const Eigen::Vector3d S3(force_scale_, moment_scale_, moment_scale_);
+    res.K.middleRows(v0, 3) -= S3.asDiagonal() * Lz;
+    res.C.middleRows(v0, 3) -= S3.asDiagonal() * Lzd;
+    res.M.middleRows(v0, 3) -= S3.asDiagonal() * Lzdd;
+    res.K.block(v0, v0, 3, 3) += S3.asDiagonal() * (Eigen::Matrix3d::Identity() - Lv);
+    res.C.block(v0, v0, 3, 3) += sc_.inflow_time_constant * Eigen::Matrix3d(S3.asDiagonal());
     res.K.middleCols(v0, 3) += Rv;
-  } else if (jac) {
+  } else {
     // c = CT(q, q', c): dc = (I - dCT/dc)^{-1} (dCT/dq dq + ...), carried into every row.
     const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() - Lv;
     const Eigen::PartialPivLU<Eigen::Matrix3d> lu(A);

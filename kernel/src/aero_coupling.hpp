@@ -51,6 +51,7 @@ class AeroCoupling final : public Element {
     Eigen::Matrix<double, 12, 1> link = Eigen::Matrix<double, 12, 1>::Zero();  // generalised forces on the link DOFs (residual part)
     Eigen::VectorXd states;                                                   // airloads state rows
     Eigen::Vector3d coefficients = Eigen::Vector3d::Zero();                   // contribution to (CT, cl, cm) of the inflow convention
+    double thrust = 0.0;                                                      // the CT share (force along the shaft / rho pi R^2 (Omega R)^2)
   };
 
   // The motion-dependent part of a segment at zero induced velocity: the section's kinematics

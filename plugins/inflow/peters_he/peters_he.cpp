@@ -1,12 +1,15 @@
 // Peters–He finite-state generalised dynamic wake with a user-chosen number of harmonics M_h
 // and highest radial power Q (equations in peters_he_model.hpp and README.md). The rotor loads
-// (CT, cl, cm) are turned into the pressure forcing tau through an assumed disk loading: uniform
-// pressure for the thrust and a pressure linear in r for the moments ("uniform"), or only the
-// lowest pressure shape of harmonics 0 and 1 ("lowest_modes", the Pitt–Peters loading).
+// are turned into the pressure forcing tau: from the blade sections' loads projected on the
+// shape functions when the coupled rotor gives them, otherwise from (CT, cl, cm) through an
+// assumed disk loading: uniform pressure for the thrust and a pressure linear in r for the
+// moments ("uniform"), or only the lowest pressure shape of harmonics 0 and 1 ("lowest_modes",
+// the Pitt–Peters loading).
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -32,8 +35,8 @@ class PetersHe final : public rk::Inflow {
             .min(0)
             .max(24)
             .def(4L),
-        rk::text("loading", "disk loading assumed for the given CT, cl, cm: uniform pressure (moments linear in r), "
-                            "or only the lowest pressure shapes of harmonics 0 and 1")
+        rk::text("loading", "disk loading assumed when only CT, cl, cm are given (a coupled rotor gives its section loads, "
+                            "which replace it): uniform pressure (moments linear in r), or only the lowest pressure shapes of harmonics 0 and 1")
             .one_of({"uniform", "lowest_modes"})
             .def(std::string("uniform")),
     };
@@ -61,7 +64,27 @@ class PetersHe final : public rk::Inflow {
 
   int state_count() const override { return basis_.size(); }
 
-  VectorXd forcing(const rk::RotorLoads& l) const { return per_load_ * Eigen::Vector3d(l.ct, l.cl, l.cm); }
+  bool uses_section_loads() const override { return true; }
+
+  // tau from the blade sections when the rotor gives them: each section's thrust share c_q at
+  // (r_q, psi_q) is a point load in dP, so tau_n^0 = 1/2 sum c_q phi_n^0(r_q) and
+  // tau_n^mc,s = sum c_q phi_n^m(r_q) {cos, sin}(m psi_q) (Peters & He 1991, eq. 7 with the
+  // blades' lift as the pressure jump); otherwise from CT, cl, cm through the assumed loading.
+  VectorXd forcing(const rk::RotorLoads& l) const {
+    if (l.sections.empty()) return per_load_ * Eigen::Vector3d(l.ct, l.cl, l.cm);
+    VectorXd tau = VectorXd::Zero(basis_.size());
+    std::vector<double> cosm(static_cast<std::size_t>(basis_.harmonics()) + 1), sinm(cosm.size());
+    for (const auto& q : l.sections) {
+      for (std::size_t m = 0; m < cosm.size(); ++m) cosm[m] = std::cos(static_cast<double>(m) * q.psi), sinm[m] = std::sin(static_cast<double>(m) * q.psi);
+      for (int k = 0; k < basis_.size(); ++k) {
+        const auto& md = basis_.modes()[k];
+        const auto m = static_cast<std::size_t>(md.m);
+        const double w = md.m == 0 ? 0.5 : md.sine ? sinm[m] : cosm[m];
+        tau[k] += q.ct * w * basis_.phi(k, q.r);
+      }
+    }
+    return tau;
+  }
 
   // alpha = L V^{-1} tau / 2: the steady states for a given lambda_m.
   VectorXd steady_at(const rk::RotorCondition& c, const VectorXd& tau, double lm) const {

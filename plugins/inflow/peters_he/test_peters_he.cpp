@@ -323,6 +323,48 @@ TEST_CASE("peters_he: forcing integrals from disk pressure and from blade lift")
   for (int k = 0; k < b.size(); ++k) CHECK(std::abs(a[k] - x[k]) < 1e-14);
 }
 
+// A coupled rotor drives the model by its blade sections (RotorLoads::sections): each section's
+// thrust share is a point load in the pressure forcing. Sections that sample the uniform-plus-
+// linear disk loading of the previous case (8 blades, Gauss–Legendre points in r: the integrand
+// r dP phi is a polynomial of degree <= Q + 2, so 48 points integrate it exactly, and 8 blades sum
+// harmonics 0..3 exactly) must give the same state derivatives as CT, cl, cm with the "uniform"
+// assumption, to round-off (1e-12 of the largest). With the sections given, `loading` no longer
+// matters, and a load moved between sections at constant totals changes the answer (the model
+// reads the distribution, not only its totals).
+TEST_CASE("peters_he: driven by blade section loads, the projection equals the disk-pressure forcing") {
+  const double ct = 0.006, cl = 2e-4, cm = -3e-4;
+  auto dp = [&](double r, double psi) { return ct + 4 * cl * r * std::sin(psi) - 4 * cm * r * std::cos(psi); };
+  const int nb = 8, nr = 48;
+  std::vector<double> t, w;
+  rk::peters_he::detail::gauss_legendre(nr, t, w);
+  std::vector<rk::SectionThrust> sections;
+  double total = 0.0;
+  for (int b = 0; b < nb; ++b)
+    for (int i = 0; i < nr; ++i) {
+      const double psi = 0.3 + 2 * pi * b / nb;
+      sections.push_back({t[i], psi, 2 * t[i] * dp(t[i], psi) * w[i] / nb});
+      total += sections.back().ct;
+    }
+  CHECK(std::abs(total - ct) < 1e-15);
+  RotorCondition c;
+  c.mu = 0.15, c.mu_z = 0.01, c.omega = 27.0;
+  for (const std::string loading : {"uniform", "lowest_modes"}) {
+    auto m = model(3, 6, loading);
+    REQUIRE(m->uses_section_loads());
+    Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(m->state_count(), 0.01, 0.03);
+    const Eigen::VectorXd with_sections = deriv(*m, c, RotorLoads{ct, cl, cm, sections}, x);
+    const Eigen::VectorXd assumed = deriv(*model(3, 6, "uniform"), c, RotorLoads{ct, cl, cm}, x);
+    INFO("loading = " << loading);
+    CHECK((with_sections - assumed).cwiseAbs().maxCoeff() < 1e-12 * assumed.cwiseAbs().maxCoeff());
+  }
+  auto m = model(3, 6);
+  Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(m->state_count(), 0.01, 0.03);
+  std::vector<rk::SectionThrust> moved = sections;
+  moved[5].ct += 1e-4, moved[40].ct -= 1e-4;  // same blade, inboard to outboard: CT unchanged
+  const Eigen::VectorXd a = deriv(*m, c, RotorLoads{ct, cl, cm, sections}, x), b = deriv(*m, c, RotorLoads{ct, cl, cm, moved}, x);
+  CHECK((a - b).cwiseAbs().maxCoeff() > 1e-3 * a.cwiseAbs().maxCoeff());
+}
+
 // Steady hover, uniform loading: momentum theory lambda = sqrt(CT/2) for the disk average. The
 // model is exact in the limit (local momentum dP/(2V) is the axial-flow solution); the uniform
 // pressure is not a finite sum of the pressure shapes (which vanish like sqrt(1 - r^2) at the tip),

@@ -8,8 +8,8 @@
 #include <spdlog/version.h>
 
 #define ROTORKIT_VERSION "0.1.0"
-#define ROTORKIT_ABI_MAJOR 1
-#define ROTORKIT_ABI_MINOR 1
+#define ROTORKIT_ABI_MAJOR 2
+#define ROTORKIT_ABI_MINOR 0
 
 #define RK_STR_(x) #x
 #define RK_STR(x) RK_STR_(x)

@@ -23,16 +23,29 @@ struct RotorCondition {
   double mu_z = 0.0;      // normal inflow ratio of the free stream, V sin(alpha) / (Omega R), positive down through the disk
 };
 
+// One blade section's share of the thrust: at r/R and azimuth psi, its force along the shaft
+// over rho pi R^2 (Omega R)^2 (a rotor's sections sum to CT).
+struct SectionThrust {
+  double r = 0.0, psi = 0.0, ct = 0.0;
+};
+
 struct RotorLoads {
   double ct = 0.0;  // thrust coefficient T / (rho pi R^2 (Omega R)^2)
   double cl = 0.0;  // roll moment coefficient L / (rho pi R^3 (Omega R)^2), positive advancing side up
   double cm = 0.0;  // pitch moment coefficient M / (rho pi R^3 (Omega R)^2), positive nose up
+  // The blade sections that make up these totals, when known (a coupled rotor gives them; empty
+  // when only the totals are). Models that resolve the disk loading (uses_section_loads()) are
+  // driven by them instead of an assumed loading.
+  std::span<const SectionThrust> sections = {};
 };
 
 class Inflow {
  public:
   virtual ~Inflow();
   virtual int state_count() const { return 0; }
+  // Whether derivatives() reads RotorLoads::sections when they are given (the coupled rotor then
+  // differentiates the state equations by each section's load, not only by CT, cl, cm).
+  virtual bool uses_section_loads() const { return false; }
   // The steady states for these loads (what derivatives() drives the states to); a model
   // without states ignores the call.
   virtual void initialize(const RotorCondition&, const RotorLoads&, std::span<double> states) const { (void)states; }
