@@ -3,16 +3,18 @@
 # Test-local plugins for the loader's failure paths. They are built outside lib/rotorkit/ so the
 # default plugin search never sees them.
 set(bad_plugin_dir ${CMAKE_CURRENT_BINARY_DIR}/plugins)
-foreach(p no_descriptor bad_abi duplicate_spring throwing_factory)
+foreach(p no_descriptor bad_abi duplicate_spring throwing_factory static_init_throws)
   add_library(test_plugin_${p} MODULE plugins/${p}.cpp)
   target_link_libraries(test_plugin_${p} PRIVATE rotorkit::kernel)
   set_target_properties(test_plugin_${p} PROPERTIES PREFIX "lib" OUTPUT_NAME ${p} LIBRARY_OUTPUT_DIRECTORY ${bad_plugin_dir})
 endforeach()
 
-rotorkit_add_test_executable(test_kernel test_params.cpp test_constraints.cpp test_validation_structures.cpp test_cli.cpp test_rotor.cpp)
+rotorkit_add_test_executable(test_kernel test_params.cpp test_constraints.cpp test_validation_structures.cpp test_cli.cpp test_rotor.cpp test_plot.cpp
+                             test_output.cpp)
 target_compile_definitions(test_kernel PRIVATE ROTORKIT_CLI="$<TARGET_FILE:rotorkit_cli>" ROTORKIT_BAD_PLUGIN_DIR="${bad_plugin_dir}"
                                                ROTORKIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-add_dependencies(test_kernel rotorkit_cli test_plugin_no_descriptor test_plugin_bad_abi test_plugin_duplicate_spring test_plugin_throwing_factory)
+add_dependencies(test_kernel rotorkit_cli test_plugin_no_descriptor test_plugin_bad_abi test_plugin_duplicate_spring test_plugin_throwing_factory
+                 test_plugin_static_init_throws)
 get_property(_all_plugins GLOBAL PROPERTY ROTORKIT_PLUGINS)
 add_dependencies(test_kernel ${_all_plugins})
 add_test(NAME kernel.tests COMMAND test_kernel)

@@ -8,8 +8,11 @@
 #pragma GCC diagnostic ignored "-Wstringop-overflow"
 #endif
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
@@ -155,6 +158,120 @@ TEST_CASE("bad input: a throwing factory is reported with the plugin and model n
                  3, {"element 't' (throwing_element)", "plugin 'throwing_factory'", "out of memory in the model's lookup table"});
 }
 
+TEST_CASE("bad input: an explicit plugins entry that does not exist is an error at its line") {
+  expect_failure("plugins = [\"no/such/libplugin.so\"]\n" + base_model(), 3, {"bad.toml:1:", "libplugin.so does not exist"});
+}
+
+// Issue 18 (t4_truncated_so): the dynamic loader mapped a truncated library and died of SIGBUS.
+TEST_CASE("bad input: a truncated or non-ELF library is refused before it is opened") {
+  Folder f("rotorkit-cli");
+  std::ifstream whole(fmt::format("{}/libthrowing_factory.so", ROTORKIT_BAD_PLUGIN_DIR), std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(whole)), {});
+  REQUIRE(bytes.size() > 8000);
+  auto cut = f.write("libtruncated.so", bytes.substr(0, 8000));
+  expect_failure(fmt::format("plugins = [\"{}\"]\n", cut.string()) + base_model(), 3,
+                 {"bad.toml:1:", "libtruncated.so is not a usable shared library: it is truncated: its ELF headers describe at least",
+                  "but the file has 8000", "rebuild or reinstall it"});
+  auto header = f.write("libheader.so", bytes.substr(0, 40));
+  expect_failure(fmt::format("plugins = [\"{}\"]\n", header.string()) + base_model(), 3, {"libheader.so is not a usable shared library: it is truncated"});
+  auto text = f.write("libtext.so", "not a library\n");
+  expect_failure(fmt::format("plugins = [\"{}\"]\n", text.string()) + base_model(), 3, {"libtext.so is not a usable shared library: it is not an ELF file"});
+  auto r = cli(fmt::format("conform {}", cut.string()));
+  CHECK(r.code == 3);
+  CHECK_THAT(r.output, Catch::Contains("it is truncated"));
+}
+
+// Issue 18 (t4_ctor_throws_int, t4_static_init_throws, t4_evaluate_throws).
+TEST_CASE("bad input: a constructor throwing an int, a throwing static initialiser, an evaluate() that throws") {
+  const std::string lib = fmt::format("plugins = [\"{}/libthrowing_factory.so\"]\n", ROTORKIT_BAD_PLUGIN_DIR);
+  expect_failure(lib + base_model() + "[[elements]]\ntype = \"throwing_int_element\"\nname = \"t\"\n", 3,
+                 {"bad.toml:10:", "element 't' (throwing_int_element): plugin 'throwing_factory'", "libthrowing_factory.so",
+                  "its constructor threw an exception that is not a std::exception"});
+  expect_failure(fmt::format("plugins = [\"{}/libstatic_init_throws.so\"]\n", ROTORKIT_BAD_PLUGIN_DIR) + base_model(), 3,
+                 {"bad.toml:1:", "libstatic_init_throws.so failed while it was loaded (a static initialiser threw): static initialiser exploded"});
+  // The element and its plugin are blamed, with where the element is declared; not the analysis' library.
+  const std::string transient = "[[elements]]\ntype = \"rigid_body_mass\"\nnode = \"a\"\nmass = 1.0\n[[analyses]]\ntype = \"transient\"\n"
+                                "time_step = 0.01\nsteps = 3\n";
+  for (const char* which : {"", "int = true\n"}) {
+    expect_failure(lib + base_model() + "[[elements]]\ntype = \"throwing_evaluate\"\nname = \"boom\"\nnode = \"a\"\n" + which + transient, 3,
+                   {"analysis 'transient_1' (transient) failed: bad.toml:10:1: element 'boom' (throwing_evaluate) (plugin 'throwing_factory',",
+                    "libthrowing_factory.so) failed to evaluate at t = 0.01 s: ",
+                    *which ? "it threw an exception that is not a std::exception" : "evaluate exploded"});
+  }
+  auto r = cli(fmt::format("conform {}/libstatic_init_throws.so", ROTORKIT_BAD_PLUGIN_DIR));
+  CHECK(r.code == 3);
+  CHECK_THAT(r.output, Catch::Contains("libstatic_init_throws.so failed while it was loaded"));
+  auto c = cli(fmt::format("conform {}/libthrowing_factory.so", ROTORKIT_BAD_PLUGIN_DIR));
+  CHECK(c.code == 5);
+  CHECK_THAT(c.output, Catch::Contains("its constructor threw an exception that is not a std::exception"));
+}
+
+// Issue 18 (t4_plugin_path_*): filesystem errors on the plugin search path were raw
+// `filesystem error` text with exit 70, and a symbolic-link loop in a plugin folder stopped every command.
+TEST_CASE("plugin search path: entries that cannot be searched are one sentence; missing ones are reported with -v") {
+  Folder f("rotorkit-cli");
+  auto model = f.write("m.toml", base_model() + "[[analyses]]\ntype = \"static\"\n");
+  auto check_with = [&](const std::string& path, const std::string& flags = "") {
+    ::setenv("ROTORKIT_PLUGIN_PATH", path.c_str(), 1);
+    Result r = cli(fmt::format("{} check {}", flags, model.string()));
+    ::unsetenv("ROTORKIT_PLUGIN_PATH");
+    return r;
+  };
+  fs::create_symlink(f.path / "loop2", f.path / "loop1");
+  fs::create_symlink(f.path / "loop1", f.path / "loop2");
+  Result loop = check_with((f.path / "loop1").string());
+  INFO(loop.output);
+  CHECK(loop.code == 3);
+  CHECK(std::count(loop.output.begin(), loop.output.end(), '\n') == 1);
+  CHECK_THAT(loop.output, Catch::Contains(fmt::format("plugin search path entry {} (ROTORKIT_PLUGIN_PATH) cannot be searched: its symbolic links form a loop",
+                                                      (f.path / "loop1").string())));
+  CHECK_THAT(loop.output, !Catch::Contains("filesystem error"));
+
+  Result long_name = check_with((f.path / std::string(5000, 'a')).string());
+  INFO(long_name.output);
+  CHECK(long_name.code == 3);
+  CHECK_THAT(long_name.output, Catch::Contains("cannot be searched: the path is longer than the system allows") && Catch::Contains("characters)"));
+  CHECK(long_name.output.size() < 400);
+
+  // A loop (or a dangling link) inside a plugin folder is skipped with a warning; the command goes on.
+  fs::create_directories(f.path / "plugins");
+  fs::create_symlink(f.path / "plugins" / "libloop.so", f.path / "plugins" / "libloop.so");
+  fs::create_symlink(f.path / "loop1", f.path / "plugins" / "libelsewhere.so");
+  Result inside = check_with((f.path / "plugins").string());
+  INFO(inside.output);
+  CHECK(inside.code == 0);
+  CHECK_THAT(inside.output, Catch::Contains("skipping libloop.so: its symbolic links form a loop") && Catch::Contains("skipping libelsewhere.so"));
+
+  // An entry that does not exist is skipped, said only with -v.
+  const std::string missing = (f.path / "not-there").string();
+  Result quiet = check_with(missing);
+  CHECK(quiet.code == 0);
+  CHECK_THAT(quiet.output, !Catch::Contains("not-there"));
+  Result verbose = check_with(missing, "-v");
+  CHECK(verbose.code == 0);
+  CHECK_THAT(verbose.output, Catch::Contains(fmt::format("plugin search path entry {} (ROTORKIT_PLUGIN_PATH) does not exist; skipped", missing)));
+
+  // A folder this user cannot search (as root: run as nobody, where setpriv can).
+  fs::create_directories(f.path / "locked" / "inner");
+  fs::permissions(f.path / "locked", fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+  const std::string inner = (f.path / "locked" / "inner").string();
+  std::string as = "";
+  if (::geteuid() == 0) as = rk::testing::run_command("setpriv", "--version").code == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "skip";
+  if (as != "skip") {
+    f.write("m2.toml", base_model());
+    fs::permissions(f.path, fs::perms::all);
+    fs::permissions(f.path / "m2.toml", fs::perms::all);
+    Result denied = rk::testing::run_command("env", fmt::format("ROTORKIT_PLUGIN_PATH={} {}{} check {}", inner, as, ROTORKIT_CLI, (f.path / "m2.toml").string()));
+    INFO(denied.output);
+    // As nobody the build tree itself may not be readable; only judge a run that got to the path.
+    if (denied.output.find("inner") != std::string::npos) {
+      CHECK(denied.code == 3);
+      CHECK_THAT(denied.output, Catch::Contains(fmt::format("plugin search path entry {} (ROTORKIT_PLUGIN_PATH) cannot be searched: permission denied", inner)));
+    }
+  }
+  fs::permissions(f.path / "locked", fs::perms::owner_all);
+}
+
 TEST_CASE("conform reports on a library and exits non-zero when it is not a plugin") {
   auto ok = cli("conform spring");
   CHECK(ok.code == 0);
@@ -163,21 +280,45 @@ TEST_CASE("conform reports on a library and exits non-zero when it is not a plug
   CHECK(bad.code == 3);
 }
 
-TEST_CASE("a solver failure after results were written keeps them, with run.json saying failed") {
-  // static writes displacements.csv, then eigen finds no mass: exit 4, the folder stays (a diverged
-  // time history is worth keeping) and run.json records the failure.
+TEST_CASE("a solver failure after results were written keeps them in NAME.failed, with run.json saying failed") {
+  // static writes displacements.csv, then eigen finds no mass: exit 4; the results written so far
+  // (a diverged time history is worth keeping) go to out.failed with run.json recording the
+  // failure, and out itself is not written (issue 18: leftover -o folders of failed runs).
   Folder f("rotorkit-cli");
   auto model = f.write("m.toml", base_model() + "[[analyses]]\ntype = \"static\"\n[[analyses]]\ntype = \"eigen\"\n");
-  auto out = f.path / "out";
+  auto out = f.path / "out", failed = f.path / "out.failed";
   Result r = cli(fmt::format("-q run {} -o {}", model.string(), out.string()));
   INFO(r.output);
   CHECK(r.code == 4);
-  CHECK_THAT(r.output, Catch::Contains("the model has no mass") && Catch::Contains("results written so far are in"));
-  REQUIRE(fs::exists(out / "run.json"));
-  CHECK(fs::exists(out / "scalar_displacements.csv"));
-  std::ifstream j(out / "run.json");
+  CHECK_THAT(r.output, Catch::Contains("the model has no mass") &&
+                           Catch::Contains(fmt::format("results written so far are in {}; {} is left as it was", failed.string(), out.string())));
+  CHECK_FALSE(fs::exists(out));
+  REQUIRE(fs::exists(failed / "run.json"));
+  CHECK(fs::exists(failed / "scalar_displacements.csv"));
+  std::ifstream j(failed / "run.json");
   std::string json((std::istreambuf_iterator<char>(j)), {});
   CHECK_THAT(json, Catch::Contains("\"status\": \"failed\"") && Catch::Contains("no mass"));
+}
+
+TEST_CASE("a run that fails in a solver never replaces an earlier good result; the next good run removes NAME.failed") {
+  // issue 18, t3_solver_failure_replaces_output: the failed run's partial results used to replace prev.
+  Folder f("rotorkit-cli");
+  auto good = f.write("good.toml", base_model() + "[[elements]]\ntype = \"rigid_body_mass\"\nnode = \"a\"\nmass = 1.0\n"
+                                                  "[[analyses]]\ntype = \"static\"\n[[analyses]]\ntype = \"eigen\"\n");
+  auto bad = f.write("bad.toml", base_model() + "[[analyses]]\ntype = \"static\"\n[[analyses]]\ntype = \"eigen\"\n");
+  auto prev = f.path / "prev";
+  REQUIRE(cli(fmt::format("-q run {} -o {}", good.string(), prev.string())).code == 0);
+  REQUIRE(fs::exists(prev / "modes.csv"));
+  Result r = cli(fmt::format("-q run {} -o {}", bad.string(), prev.string()));
+  INFO(r.output);
+  CHECK(r.code == 4);
+  CHECK(fs::exists(prev / "modes.csv"));
+  std::ifstream j(prev / "run.json");
+  CHECK_THAT(std::string((std::istreambuf_iterator<char>(j)), {}), Catch::Contains("\"status\": \"ok\""));
+  CHECK(fs::exists(f.path / "prev.failed" / "run.json"));
+  REQUIRE(cli(fmt::format("-q run {} -o {}", good.string(), prev.string())).code == 0);
+  CHECK_FALSE(fs::exists(f.path / "prev.failed"));
+  for (const auto& entry : fs::directory_iterator(f.path)) CHECK(entry.path().filename().string().find("partial") == std::string::npos);
 }
 
 TEST_CASE("bad input: [[controls]] name the control, the drive and what was expected") {

@@ -71,6 +71,9 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
       std::fprintf(stderr, "rotorkit: internal error: %s\n", e.what());
       return static_cast<int>(rk::ExitCode::internal_error);
+    } catch (...) {
+      std::fprintf(stderr, "rotorkit: internal error: an exception that is not a std::exception\n");
+      return static_cast<int>(rk::ExitCode::internal_error);
     }
   }
   std::fprintf(stderr, "rotorkit: unknown command '%s'\n", args[0].c_str());

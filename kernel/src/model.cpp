@@ -92,6 +92,36 @@ std::unique_ptr<I> build(const Registry& registry, const InstanceInput& in, cons
     throw Error(fmt::format("{}: {}: plugin '{}' ({}) failed to build it: {}", in.where.str(), in.describe(), info.plugin,
                             info.library, e.what()),
                 ExitCode::plugin_error);
+  } catch (...) {
+    throw Error(fmt::format("{}: {}: plugin '{}' ({}) failed to build it: its constructor threw an exception that is not a std::exception",
+                            in.where.str(), in.describe(), info.plugin, info.library),
+                ExitCode::plugin_error);
+  }
+}
+
+// An element's evaluate(). An exception that is not an rk::Error is a fault of the element's
+// plugin: reported with the instance (file:line) and its plugin, not blamed on the analysis that
+// asked for the residual. (An aerodynamic element's plugin is its airloads model's.)
+void evaluate_element(const Registry& registry, const ElementInstance& inst, const ElementState& st, ElementResult& res) {
+  auto fault = [&](const std::string& what) {
+    const InstanceInput& in = *inst.input;
+    const std::string interface = in.interface == "aerodynamics" ? "airloads" : in.interface;
+    std::string plugin;
+    if (registry.contains(interface, in.type)) {
+      const ModelInfo& info = registry.find(interface, in.type);
+      plugin = fmt::format(" (plugin '{}', {})", info.plugin, info.library);
+    }
+    return Error(fmt::format("{}: {}{} failed to evaluate at t = {} s: {}", in.where.str(), in.describe(), plugin, st.time, what),
+                 ExitCode::plugin_error);
+  };
+  try {
+    inst.element->evaluate(st, res);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw fault(e.what());
+  } catch (...) {
+    throw fault("it threw an exception that is not a std::exception");
   }
 }
 
@@ -482,7 +512,7 @@ void AssembledModel::assemble_full(const Eigen::VectorXd& q, const Eigen::Vector
     const FrameMotion& frame = local_state(inst, q, qd, qdd, frames, lq, lqd, lqdd, turned);
     ElementState st{lq, lqd, lqdd, t, load_scale, frame};
     res.reset(n, J != nullptr);
-    inst.element->evaluate(st, res);
+    evaluate_element(registry_, inst, st, res);
     // R_node = G^T R_element, K_node = G^T K_element G, block by block of three DOFs.
     for_each_axes_block(inst, [&](int row, const Eigen::Matrix3d& b) {
       res.residual.segment<3>(row) = b.transpose() * res.residual.segment<3>(row);
@@ -638,7 +668,7 @@ std::vector<ElementResidual> AssembledModel::element_residuals(const SystemState
     const FrameMotion& frame = local_state(inst, q, qd, qdd, frames, lq, lqd, lqdd, turned);
     const ElementState st{lq, lqd, lqdd, s.time, s.load_scale, frame};
     res.reset(static_cast<int>(inst.dofs.size()), false);
-    inst.element->evaluate(st, res);
+    evaluate_element(registry_, inst, st, res);
     for_each_axes_block(inst, [&](int row, const Eigen::Matrix3d& b) { res.residual.segment<3>(row) = b.transpose() * res.residual.segment<3>(row); });
     ElementResidual& e = out.emplace_back();
     e.name = inst.input->name, e.applies_loads = inst.element->traits().applies_loads;

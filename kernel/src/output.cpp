@@ -1,8 +1,13 @@
 #include "rotorkit/kernel/output.hpp"
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include "rotorkit/error.hpp"
@@ -11,10 +16,47 @@ namespace rk {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+bool process_runs(long pid) { return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM; }
+
+// Hidden folders of earlier runs into `target` whose process no longer runs: `.NAME.partial-PID`
+// (a run killed while it ran or committed: removed) and `.NAME.partial-PID.old` (an earlier result
+// moved aside by a replacement without an atomic exchange that was killed before the new result
+// was in place: put back if NAME is missing, else removed).
+void clean_stale(const fs::path& parent, const fs::path& target) {
+  const std::string prefix = "." + target.filename().string() + ".partial-";
+  std::vector<fs::path> partial, old;
+  std::error_code ec;
+  for (auto it = fs::directory_iterator(parent, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    std::string pid = name.substr(prefix.size());
+    const bool is_old = pid.size() > 4 && pid.ends_with(".old");
+    if (is_old) pid.resize(pid.size() - 4);
+    if (pid.empty() || pid.size() > 9 || pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long id = std::stol(pid);
+    if (id == ::getpid() || process_runs(id)) continue;
+    (is_old ? old : partial).push_back(it->path());
+  }
+  for (const auto& o : old) {
+    if (!fs::exists(fs::symlink_status(target, ec))) {
+      fs::rename(o, target, ec);
+      if (!ec) continue;
+    }
+    fs::remove_all(o, ec);
+  }
+  for (const auto& p : partial) fs::remove_all(p, ec);
+}
+
+}  // namespace
+
 OutputFolder::OutputFolder(fs::path final_path) : final_(std::move(final_path)) {
+  if (final_.filename().empty() && final_.has_parent_path()) final_ = final_.parent_path();  // "out/" is "out"
   fs::path parent = final_.parent_path().empty() ? fs::path(".") : final_.parent_path();
   std::error_code ec;
   fs::create_directories(parent, ec);
+  clean_stale(parent, final_);
   temp_ = parent / fmt::format(".{}.partial-{}", final_.filename().string(), ::getpid());
   fs::remove_all(temp_, ec);
   if (!fs::create_directory(temp_, ec))
@@ -63,18 +105,65 @@ std::string to_csv(const Table& table) {
 
 void OutputFolder::write_table(const Table& table) { write_file(table.name + ".csv", to_csv(table)); }
 
-void OutputFolder::commit() {
+// The finished temporary folder becomes `target`. An existing target is swapped with it in one
+// atomic exchange, then removed from the temporary name; where the file system has no exchange,
+// it is first renamed to `.NAME.partial-PID.old` (from where the next run puts it back if this one
+// is killed before the new folder is in place).
+void OutputFolder::move_into(const fs::path& target) {
+  auto step = [&](const char* name) {
+    if (hooks.before) hooks.before(name);
+  };
   std::error_code ec;
-  if (fs::exists(final_)) {
-    fs::path old = temp_.string() + ".old";
-    fs::remove_all(old, ec);
-    fs::rename(final_, old, ec);
-    if (ec) throw Error(fmt::format("cannot replace the existing output folder {}: {}", final_.string(), ec.message()));
-    fs::remove_all(old, ec);
+  if (!fs::exists(fs::symlink_status(target, ec))) {
+    step("rename into place");
+    fs::rename(temp_, target, ec);
+    if (ec) throw Error(fmt::format("cannot move the results into {}: {}", target.string(), ec.message()));
+    committed_ = true;
+    return;
   }
-  fs::rename(temp_, final_, ec);
-  if (ec) throw Error(fmt::format("cannot move the results into {}: {}", final_.string(), ec.message()));
+  bool exchanged = false;
+#ifdef RENAME_EXCHANGE
+  if (!hooks.no_exchange) {
+    step("exchange");
+    if (::renameat2(AT_FDCWD, temp_.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) == 0)
+      exchanged = true;
+    else if (errno != EINVAL && errno != ENOSYS && errno != EOPNOTSUPP)
+      throw Error(fmt::format("cannot replace the existing output folder {}: {}", target.string(), std::strerror(errno)));
+  }
+#endif
+  if (exchanged) {
+    committed_ = true;  // temp_ now holds the earlier result
+    step("remove the earlier result");
+    fs::remove_all(temp_, ec);
+    return;
+  }
+  const fs::path old = temp_.string() + ".old";
+  fs::remove_all(old, ec);
+  step("move the earlier result aside");
+  fs::rename(target, old, ec);
+  if (ec) throw Error(fmt::format("cannot replace the existing output folder {}: {}", target.string(), ec.message()));
+  step("rename into place");
+  fs::rename(temp_, target, ec);
+  if (ec) {
+    std::error_code back;
+    fs::rename(old, target, back);
+    throw Error(fmt::format("cannot move the results into {}: {}", target.string(), ec.message()));
+  }
   committed_ = true;
+  step("remove the earlier result");
+  fs::remove_all(old, ec);
 }
+
+void OutputFolder::commit() {
+  move_into(final_);
+  // A failed run's partial results beside NAME are out of date now.
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(failed_path(), ec))) {
+    if (hooks.before) hooks.before("remove an earlier failed result");
+    fs::remove_all(failed_path(), ec);
+  }
+}
+
+void OutputFolder::commit_failed() { move_into(failed_path()); }
 
 }  // namespace rk

@@ -99,6 +99,13 @@ std::vector<Timing> run_pipeline(const ModelInput& input, const AssembledModel& 
       analysis = registry.create<Analysis>(a.type, a.params, bctx);
     } catch (const Error& e) {
       throw Error(fmt::format("{}: {}: {}", a.where.str(), a.describe(), e.what()), e.code());
+    } catch (const std::exception& e) {
+      throw Error(fmt::format("{}: {}: plugin '{}' ({}) failed to build it: {}", a.where.str(), a.describe(), info.plugin, info.library, e.what()),
+                  ExitCode::plugin_error);
+    } catch (...) {
+      throw Error(fmt::format("{}: {}: plugin '{}' ({}) failed to build it: its constructor threw an exception that is not a std::exception",
+                              a.where.str(), a.describe(), info.plugin, info.library),
+                  ExitCode::plugin_error);
     }
     ctx.progress(fmt::format("{}: running", a.describe()));
     const auto ta = clock::now();
@@ -108,6 +115,10 @@ std::vector<Timing> run_pipeline(const ModelInput& input, const AssembledModel& 
       throw Error(fmt::format("{} failed: {}", a.describe(), e.what()), e.code());
     } catch (const std::exception& e) {
       throw Error(fmt::format("{} (plugin '{}', {}) failed: {}", a.describe(), info.plugin, info.library, e.what()),
+                  ExitCode::internal_error);
+    } catch (...) {
+      throw Error(fmt::format("{} (plugin '{}', {}) failed: it threw an exception that is not a std::exception", a.describe(), info.plugin,
+                              info.library),
                   ExitCode::internal_error);
     }
     timings.push_back({a.name, a.type, std::chrono::duration<double>(clock::now() - ta).count()});
@@ -173,6 +184,7 @@ fs::path run_model(const fs::path& model_file, const RunOptions& options, Regist
   // run.json: what ran, with what, how long; `status` is "ok", or "failed" with the error when an
   // analysis stopped after writing results (a diverged time integration keeps its history).
   auto write_manifest = [&](const std::string& status, const std::string& error) {
+    const bool ok = status == "ok";
     std::string j = "{\n";
     j += fmt::format("  \"rotorkit_version\": {},\n  \"abi_tag\": {},\n", json_string(ROTORKIT_VERSION), json_string(kernel_abi_tag()));
     j += fmt::format("  \"model\": {},\n  \"title\": {},\n", json_string(fs::absolute(model_file).string()), json_string(input.title));
@@ -204,7 +216,8 @@ fs::path run_model(const fs::path& model_file, const RunOptions& options, Regist
     j += fmt::format("],\n  \"total_wall_s\": {:.6f}\n}}\n", std::chrono::duration<double>(clock::now() - t0).count());
     j.insert(j.size() - 3, fmt::format(",\n  \"status\": {}{}", json_string(status), error.empty() ? "" : ",\n  \"error\": " + json_string(error)));
     out.write_file("run.json", j);
-    out.commit();
+    if (ok) out.commit();
+    else out.commit_failed();
   };
   try {
     if (!input.sweep) {
@@ -229,10 +242,13 @@ fs::path run_model(const fs::path& model_file, const RunOptions& options, Regist
       sweep_json = fmt::format("  \"sweep\": {{\"parameter\": {}, \"points\": {}}},\n", json_string(sweep.parameter), sweep.values.size());
     }
   } catch (const Error& e) {
-    // Input and plugin errors leave nothing; a solver that failed after writing keeps its output.
+    // Input and plugin errors leave nothing; a solver that failed after writing keeps its output
+    // in NAME.failed, beside (never over) an earlier result in NAME.
     if (e.code() == ExitCode::solver_error && !out.files().empty()) {
       write_manifest("failed", e.what());
-      throw Error(fmt::format("{} (results written so far are in {})", e.what(), out_path.string()), e.code());
+      throw Error(fmt::format("{} (results written so far are in {}; {} is left as it was)", e.what(), out.failed_path().string(),
+                              out.final_path().string()),
+                  e.code());
     }
     throw;
   }

@@ -63,7 +63,17 @@ Report check_model(Registry& registry, const std::string& interface, const std::
   Collector c;
   c.model = fmt::format("{} '{}'", interface, info.decl.name);
   check_declaration(info, c);
-  if (auto f = checks_for(interface)) f(registry, info, c);
+  // The families catch what the model throws as a failed check; anything else (an exception that
+  // is not a std::exception, or one where a family does not expect it) fails here, not the kit.
+  if (auto f = checks_for(interface)) {
+    try {
+      f(registry, info, c);
+    } catch (const std::exception& e) {
+      c.add("runs its checks without an exception", false, e.what());
+    } catch (...) {
+      c.add("runs its checks without an exception", false, "it threw an exception that is not a std::exception");
+    }
+  }
   return c.report;
 }
 

@@ -1,7 +1,15 @@
 #pragma once
-// The output folder of a run. Everything is written into a hidden sibling folder that is renamed
-// to its final name only when the run succeeds: a failed run leaves no folder and no half file.
+// The output folder of a run. Everything is written into a hidden sibling folder
+// `.NAME.partial-PID` that is moved into place only when the run ends:
+// - a run that succeeds replaces NAME atomically (an earlier NAME is never missing, whenever the
+//   process is killed), and removes a `NAME.failed` left by an earlier failed run;
+// - a run whose solver failed after writing results moves them to `NAME.failed` (commit_failed),
+//   never over NAME;
+// - any other failure leaves nothing.
+// Hidden folders of runs into NAME that were killed (their PID no longer runs) are cleaned up when
+// the next run into NAME starts; a killed replacement's earlier result is restored if NAME is gone.
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,16 +26,30 @@ class OutputFolder final : public OutputSink {
 
   void write_table(const Table& table) override;
   void write_file(const std::string& name, const std::string& content) override;
-  // Move the finished folder into place (replacing an older result of the same name).
+  // Move the finished folder into place, replacing an older result of the same name atomically.
   void commit();
+  // Move the results of a failed run to failed_path() (replacing an older one), not over NAME.
+  void commit_failed();
 
   const std::filesystem::path& final_path() const { return final_; }
+  std::filesystem::path failed_path() const { return final_.string() + ".failed"; }
+  const std::filesystem::path& temp_path() const { return temp_; }
+
+  // For tests: called with the name of each step of a commit before it is taken (a test kills the
+  // process there), and a switch that takes the path without an atomic exchange (file systems
+  // without renameat2's RENAME_EXCHANGE).
+  struct CommitHooks {
+    std::function<void(const std::string& step)> before;
+    bool no_exchange = false;
+  };
+  CommitHooks hooks;
   const std::vector<std::string>& files() const { return files_; }
 
  private:
   std::filesystem::path final_, temp_;
   std::vector<std::string> files_;
   bool committed_ = false;
+  void move_into(const std::filesystem::path& target);
 };
 
 // CSV text of a table (header row, then rows; doubles in shortest round-trip form).
