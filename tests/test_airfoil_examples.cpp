@@ -192,3 +192,26 @@ TEST_CASE("rotorkit airfoil: the input filter of the motion is the first-order l
   CHECK(std::hypot(s, c) == Approx(2.0 / std::sqrt(1 + r * r)).epsilon(1e-9));
   CHECK(std::atan2(c, s) == Approx(-std::atan(r)).epsilon(1e-9));
 }
+
+// Issue 18: a [motion] or [time] key that the chosen motion does not use was silently ignored.
+TEST_CASE("rotorkit airfoil: a key that does not apply to the motion type is refused at its line") {
+  Folder f("rotorkit-airfoil");
+  auto run = [&](const std::string& motion, const std::string& time) {
+    const auto file = f.write("case.toml", "[flow]\nspeed = 40.0\n[motion]\n" + motion + "[time]\n" + time + "[[airloads]]\ntype = \"simple_airloads\"\n");
+    return rk::testing::run_command(ROTORKIT_CLI, fmt::format("-q airfoil \"{}\" -o \"{}\"", file.string(), (f.path / "out").string()));
+  };
+  const auto plunge = run("type = \"plunge\"\namplitude = 0.1\namplitude_deg = 5.0\nfrequency = 1.0\n", "cycles = 1\n");
+  CHECK(plunge.code == 2);
+  CHECK_THAT(plunge.output, Catch::Contains("case.toml:6:") &&
+                                Catch::Contains("[motion]: 'amplitude_deg' does not apply to a plunge motion, which uses 'mean_deg', 'amplitude'"));
+  const auto ramp = run("type = \"ramp\"\nramp_rate_deg = 10.0\nfrequency = 2.0\n", "duration = 1.0\ndt = 0.01\n");
+  CHECK(ramp.code == 2);
+  CHECK_THAT(ramp.output, Catch::Contains("case.toml:6:") && Catch::Contains("'frequency' does not apply to a ramp motion"));
+  const auto time = run("type = \"pitch\"\namplitude_deg = 2.0\nfrequency = 1.0\n", "cycles = 1\ndt = 0.01\n");
+  CHECK(time.code == 2);
+  CHECK_THAT(time.output, Catch::Contains("case.toml:9:") && Catch::Contains("[time]: 'dt' does not apply to an oscillation, which uses 'cycles', 'steps_per_cycle'"));
+  CHECK_FALSE(std::filesystem::exists(f.path / "out"));
+  const auto ok = run("type = \"pitch\"\namplitude_deg = 2.0\nfrequency = 1.0\n", "cycles = 1\nsteps_per_cycle = 16\n");
+  INFO(ok.output);
+  CHECK(ok.code == 0);
+}

@@ -9,10 +9,12 @@
 //             filter_reduced_frequency (first-order low-pass of the motion, as OpenFAST UA's filtCutOff)
 //   [time]    cycles and steps_per_cycle (oscillations), or duration and dt
 //   [[airloads]] type = "...", name = "...", then the model's parameters
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <sstream>
 
@@ -80,6 +82,17 @@ class CaseReader {
     return fmt::format("{}:{}:{}", file_, n.source().begin.line, n.source().begin.column);
   }
   [[noreturn]] void fail(const toml::node& n, const std::string& what) const { throw Error(fmt::format("{}: {}", where(n), what)); }
+
+  // Refuses every key of `t` but "type" that is not in `used` by `what` (e.g. "a plunge motion").
+  void refuse_unused(const toml::table& t, const std::string& section, const std::string& what, const std::vector<std::string>& used) const {
+    for (const auto& [k, v] : t) {
+      const std::string key(k.str());
+      if (key == "type" || std::find(used.begin(), used.end(), key) != used.end()) continue;
+      std::string list;
+      for (const auto& u : used) list += (list.empty() ? "'" : ", '") + u + "'";
+      fail(v, fmt::format("{}: '{}' does not apply to {}, which uses {}", section, key, what, list));
+    }
+  }
 
   // Every TOML reader validates through the kernel's one converter (file:line errors, did-you-mean).
   Params params(const toml::table& t, const ParamList& spec, const std::vector<std::string>& reserved, const std::string& ctx) const {
@@ -187,9 +200,22 @@ int airfoil(const std::vector<std::string>& args, const Options& o) {
   static const toml::table empty;
   Params tim = r.params(root["time"].as_table() ? *root["time"].as_table() : empty, time_spec(), {}, "[time]");
 
+  // A key that the motion type does not use would be silently ignored: it is refused.
+  const std::string type = mot.text("type");
+  const bool oscillation = type == "pitch" || type == "plunge";
+  static const std::map<std::string, std::vector<std::string>> motion_keys = {
+      {"pitch", {"mean_deg", "amplitude_deg", "frequency", "reduced_frequency", "filter_reduced_frequency"}},
+      {"plunge", {"mean_deg", "amplitude", "frequency", "reduced_frequency", "filter_reduced_frequency"}},
+      {"step", {"mean_deg", "amplitude_deg", "filter_reduced_frequency"}},
+      {"ramp", {"mean_deg", "ramp_rate_deg", "filter_reduced_frequency"}}};
+  r.refuse_unused(table("motion"), "[motion]", fmt::format("a {} motion", type), motion_keys.at(type));
+  if (const auto* t = root["time"].as_table())
+    r.refuse_unused(*t, "[time]", oscillation ? "an oscillation" : fmt::format("a {}", type),
+                    oscillation ? std::vector<std::string>{"cycles", "steps_per_cycle"} : std::vector<std::string>{"duration", "dt"});
+
   const double U = flow.real("speed"), c = flow.real("chord");
   Motion m;
-  m.type = mot.text("type");
+  m.type = type;
   m.mean = mot.real("mean_deg") * pi / 180, m.amp = mot.real("amplitude_deg") * pi / 180, m.h_amp = mot.real("amplitude");
   m.ramp = mot.real("ramp_rate_deg") * pi / 180;
   m.omega = mot.real("frequency") > 0 ? 2 * pi * mot.real("frequency") : mot.real("reduced_frequency") * 2 * U / c;

@@ -183,11 +183,13 @@ class Transient final : public rk::Analysis {
     long steps = p_.integer("steps");
     if (p_.given("end_time")) {
       const double t_start = start_time(ctx, state_file_);
-      steps = std::lround((p_.real("end_time") - t_start) / h_);
-      if (steps <= 0) throw rk::Error(fmt::format("end_time {} s is not after the start time {} s by a step", p_.real("end_time"), t_start));
+      steps = step_count((p_.real("end_time") - t_start) / h_, fmt::format("from the start time {} s to end_time {} s", t_start, p_.real("end_time")));
+      if (steps <= 0)
+        throw rk::Error(fmt::format("end_time {} s is not after the start time {} s by a step ({} s)", p_.real("end_time"), t_start, h_));
     } else if (p_.real("revolutions") > 0) {
-      steps = std::lround(p_.real("revolutions") * 2 * std::numbers::pi / omega / h_);
+      steps = step_count(p_.real("revolutions") * 2 * std::numbers::pi / omega / h_, fmt::format("for {} revolutions", p_.real("revolutions")));
     }
+    if (static_cast<double>(steps) > max_steps) throw rk::Error(fmt::format("steps = {} is more than the {:g} steps a run may take", steps, max_steps));
     History hist(sys, p_);
     Integrator integ(sys, scheme_, newton_);
     const auto t0 = std::chrono::steady_clock::now();
@@ -219,6 +221,18 @@ class Transient final : public rk::Analysis {
   }
 
  private:
+  // More steps than this are a mistake of units or of a number (a run of 1e10 steps would take days).
+  static constexpr double max_steps = 1e10;
+
+  // The whole number of steps of the time step h_ in `n` steps' worth of time (`span` says which
+  // time), refused with the count and the step when it is not a number a run can take.
+  long step_count(double n, const std::string& span) const {
+    if (!(std::abs(n) <= max_steps))
+      throw rk::Error(fmt::format("a time step of {} s {} is {}, more than the {:g} a run may take; give a larger time step or a shorter time", h_,
+                                  span, std::isfinite(n) ? fmt::format("{:.3g} steps", n) : std::string("too many steps to count"), max_steps));
+    return std::lround(n);
+  }
+
   // Speed of the rotor subsystem that azimuth_step_deg and revolutions refer to.
   double rotor_speed(const rk::System& sys) const {
     const auto r = rk::analysis_rotor(sys, p_.text("rotor"));
