@@ -93,6 +93,12 @@ struct FlapRotor {
   int blades = 1;
   double R = 5.0, omega = 30.0, m = 10.0, gamma = 8.0, a = 5.73, cd0 = 0.0;
   double theta0 = 0.0, theta_tw = 0.0, mu = 0.0;
+  // Cyclic pitch through a swashplate: the non-rotating plate's tilts (fix, set by two controls)
+  // reach a rotating plate by rotating_nonrotating (multipliers), and each blade's pitch rx
+  // follows it at the blade's azimuth (0.2 rx = uz - 0.2 ry, blade axes): rx = theta1c cos psi +
+  // theta1s sin psi on top of the twist.
+  bool swashplate = false;
+  double theta1c = 0.0, theta1s = 0.0;
   int segments = 40;
   std::string inflow = "type = \"prescribed_inflow\"";
   std::string analyses;
@@ -118,7 +124,7 @@ position = [0.0, 0.0, 0.0]
 type = "fix"
 name = "fixed_hub"
 node = "hub"
-
+{rotating_plate}
 [[subsystems.primitives]]
 name = "blade"
 
@@ -134,8 +140,8 @@ position = [0.0, 0.0, 0.0]
 type = "fix"
 name = "flap_hinge"
 node = "flap"
-dofs = ["ux", "uy", "uz", "rx", "rz"]
-
+dofs = {hinge_dofs}
+{pitch_link}
 [[subsystems.primitives.constraints]]
 type = "linear_mpc"
 name = "flap_follows_beta"
@@ -159,8 +165,54 @@ stations = [0.0, {R}]
 twist = [{t0}, {t1}]
 airloads = {{ type = "simple_airloads", lift_slope = {a}, cd0 = {cd0} }}
 inflow = {{ {inflow} }}
+{controls}
 {analyses}
 )",
+                       fmt::arg("hinge_dofs", swashplate ? R"(["ux", "uy", "uz", "rz"])" : R"(["ux", "uy", "uz", "rx", "rz"])"),
+                       fmt::arg("pitch_link", swashplate ? R"(
+[[subsystems.primitives.constraints]]
+type = "linear_mpc"
+name = "pitch_link"
+nodes = ["flap", "swash_rot", "swash_rot"]
+dofs = ["rx", "uz", "ry"]
+coefficients = [0.2, -1.0, 0.2]
+)" : ""),
+                       fmt::arg("rotating_plate", swashplate ? R"(
+[[subsystems.nodes]]
+name = "swash_rot"
+position = [0.0, 0.0, 0.0]
+
+[[subsystems.elements]]
+type = "rotating_nonrotating"
+hub = "swash_rot"
+mast = "swash"
+scale = 1.0e4
+)" : ""),
+                       fmt::arg("controls", swashplate ? fmt::format(R"(
+[[nodes]]
+name = "swash"
+position = [0.0, 0.0, 0.0]
+
+[[constraints]]
+type = "fix"
+name = "swash_set"
+node = "swash"
+values = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+
+[[controls]]
+name = "cyclic_cos"
+unit = "rad"
+value = {}
+drives = ["swash_set.values[4]"]
+gains = [-1.0]
+
+[[controls]]
+name = "cyclic_sin"
+unit = "rad"
+value = {}
+drives = ["swash_set.values[3]"]
+gains = [1.0]
+)", theta1c, theta1s) : std::string()),
                        fmt::arg("mu_v", -mu * omega * R), fmt::arg("blades", blades), fmt::arg("omega", omega), fmt::arg("m", m), fmt::arg("R", R),
                        fmt::arg("segments", segments), fmt::arg("chord", chord()), fmt::arg("t0", theta0), fmt::arg("t1", theta0 + theta_tw),
                        fmt::arg("a", a), fmt::arg("cd0", cd0), fmt::arg("inflow", inflow), fmt::arg("analyses", analyses));
@@ -370,6 +422,57 @@ TEST_CASE("forward flight, rigid flapping blade (e = 0), prescribed uniform infl
     for (int i = 0; i < 3; ++i) {
       INFO("mu = " << mu << ": " << names[i] << " = " << got[i] << " rad, theory " << want[i]);
       CHECK(std::abs(got[i] - want[i]) <= 0.01 * std::abs(want[i]));
+      line += fmt::format(" {} {:.5f} deg (theory {:.5f}, diff {:.2f} % of max)", names[i], got[i] * 180 / pi, want[i] * 180 / pi,
+                          100 * (got[i] - want[i]) / scale);
+    }
+    WARN(line);
+  }
+}
+
+TEST_CASE("forward flight with cyclic pitch through a swashplate: the periodic solution converges, beta harmonics against harmonic balance") {
+  // The same rotor and reference as the previous case, with lateral and longitudinal cyclic
+  // (1 deg, -2 deg) through the swashplate's rotating_nonrotating multipliers. Their rates enter
+  // no equation; the integrator keeps them bounded (backward difference, no acceleration), so the
+  // state repeats and `periodic` converges (before, the multipliers' rates drifted by a constant
+  // each period and it never did). Cyclic makes some harmonics small (beta1s ~ 0.04 deg at
+  // mu = 0.3), so each is allowed 1 % of the largest (the flapping's size): the exact section's
+  // O(phi^2) difference from the reference grows with the pitch excursions (with 2 and -5 deg
+  // cyclic it reached 1.04 % of the largest; here at most 0.37 %).
+  Session s;
+  for (double mu : {0.2, 0.3}) {
+    FlapRotor r;
+    r.gamma = 8.0, r.theta0 = 10.0 * pi / 180, r.theta_tw = -6.0 * pi / 180, r.mu = mu;
+    r.swashplate = true, r.theta1c = 1.0 * pi / 180, r.theta1s = -2.0 * pi / 180;
+    const double lambda = 0.03;
+    r.inflow = fmt::format("type = \"prescribed_inflow\", lambda_0 = {}", lambda);
+    r.analyses = "[[analyses]]\ntype = \"periodic\"\nazimuth_step_deg = 2.0\nperiodicity_tolerance = 1e-9\nmax_periods = 30\n"
+                 "outputs = [\"flap_b1.ry\", \"flap_b1.rx\"]\nharmonics = 3\nplots = false\n";
+    const auto out = s.run(r.toml(), "cyclic");
+    auto h = rk::testing::read_csv(out / "harmonics.csv");
+    const long periods = static_cast<long>(rk::testing::read_csv(out / "periodic_convergence.csv").rows.size());
+    double got[3] = {0, 0, 0}, pitch_c = 0, pitch_s = 0;
+    for (std::size_t row = 0; row < h.rows.size(); ++row) {
+      const int k = static_cast<int>(h.number(row, "harmonic"));
+      if (h.text(row, "dof") == "flap_b1.rx") {
+        if (k == 1) pitch_c = h.number(row, "cosine"), pitch_s = h.number(row, "sine");
+        continue;
+      }
+      if (k == 0) got[0] = -h.number(row, "cosine");
+      if (k == 1) got[1] = -h.number(row, "cosine"), got[2] = -h.number(row, "sine");
+    }
+    // The blade's pitch is exactly the commanded cyclic (the link is a linear constraint).
+    CHECK(std::abs(pitch_c - r.theta1c) < 1e-12);
+    CHECK(std::abs(pitch_s - r.theta1s) < 1e-12);
+    rk::flap_theory::FlapParams p;
+    p.gamma = r.gamma, p.mu = mu, p.lambda = lambda, p.theta0 = r.theta0, p.theta_tw = r.theta_tw, p.theta1c = r.theta1c, p.theta1s = r.theta1s;
+    const auto ref = rk::flap_theory::periodic_flapping(p, 16);
+    const double want[3] = {ref.beta0, ref.beta1c, ref.beta1s};
+    const double scale = std::max({std::abs(want[0]), std::abs(want[1]), std::abs(want[2])});
+    const char* names[3] = {"beta0", "beta1c", "beta1s"};
+    std::string line = fmt::format("cyclic pitch mu = {} (converged in {} periods):", mu, periods);
+    for (int i = 0; i < 3; ++i) {
+      INFO("mu = " << mu << ": " << names[i] << " = " << got[i] << " rad, theory " << want[i]);
+      CHECK(std::abs(got[i] - want[i]) <= 0.01 * scale);
       line += fmt::format(" {} {:.5f} deg (theory {:.5f}, diff {:.2f} % of max)", names[i], got[i] * 180 / pi, want[i] * 180 / pi,
                           100 * (got[i] - want[i]) / scale);
     }

@@ -114,18 +114,13 @@ void Integrator::start(const rk::SystemState& s, bool consistent) {
   sys_.jacobians(x_, R_, J_);
   ++stats_.jacobian_evaluations;
   // Classify DOFs: no mass in row and column -> first-order (or algebraic) DOF.
-  Eigen::VectorXd mrow = Eigen::VectorXd::Zero(n), mcol = Eigen::VectorXd::Zero(n), crow = Eigen::VectorXd::Zero(n),
-                  ccol = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd mrow = Eigen::VectorXd::Zero(n), mcol = Eigen::VectorXd::Zero(n);
   for (int k = 0; k < J_.M.outerSize(); ++k)
     for (rk::SparseMatrix::InnerIterator it(J_.M, k); it; ++it) mrow[it.row()] += std::abs(it.value()), mcol[it.col()] += std::abs(it.value());
-  for (int k = 0; k < J_.C.outerSize(); ++k)
-    for (rk::SparseMatrix::InnerIterator it(J_.C, k); it; ++it) crow[it.row()] += std::abs(it.value()), ccol[it.col()] += std::abs(it.value());
   first_order_.assign(n, 0);
-  std::vector<char> algebraic(n, 0);
-  for (int j = 0; j < n; ++j) {
-    first_order_[j] = mrow[j] == 0.0 && mcol[j] == 0.0;
-    algebraic[j] = first_order_[j] && crow[j] == 0.0 && ccol[j] == 0.0;
-  }
+  for (int j = 0; j < n; ++j) first_order_[j] = mrow[j] == 0.0 && mcol[j] == 0.0;
+  classify_algebraic(J_);
+  const std::vector<char>& algebraic = algebraic_;
   have_matrix_ = false;
   if (!consistent) return;
   // Solve R(t0, q0, q'0, q''0) = 0 for q''0 (second-order DOFs) and q'0 (first-order DOFs);
@@ -180,7 +175,10 @@ void Integrator::mid_state(const Eigen::VectorXd& q1, double h) {
   trial_.time = t_next_;
   trial_.load_scale = x_.load_scale;
   for (int j = 0; j < n; ++j) {
-    if (first_order_[j]) {
+    if (algebraic_[j]) {
+      trial_.qd[j] = (q1[j] - x_.q[j]) / h;
+      trial_.qdd[j] = 0.0;
+    } else if (first_order_[j]) {
       trial_.qd[j] = (q1[j] - x_.q[j] - h * (1.0 - gamma1) * x_.qd[j]) / (gamma1 * h);
       trial_.qdd[j] = (trial_.qd[j] - x_.qd[j]) / h;
     } else {
@@ -195,12 +193,25 @@ void Integrator::mid_state(const Eigen::VectorXd& q1, double h) {
   mid_.load_scale = x_.load_scale;
 }
 
+void Integrator::classify_algebraic(const rk::SystemJacobians& J) {
+  const int n = sys_.size();
+  std::vector<char> damped(static_cast<std::size_t>(n), 0);
+  for (int k = 0; k < J.C.outerSize(); ++k)
+    for (rk::SparseMatrix::InnerIterator it(J.C, k); it; ++it)
+      if (it.value() != 0.0) damped[static_cast<std::size_t>(it.row())] = damped[static_cast<std::size_t>(it.col())] = 1;
+  algebraic_.assign(static_cast<std::size_t>(n), 0);
+  for (int j = 0; j < n; ++j) algebraic_[static_cast<std::size_t>(j)] = first_order_[static_cast<std::size_t>(j)] && !damped[static_cast<std::size_t>(j)];
+}
+
 void Integrator::build_matrix(const rk::SystemJacobians& J, double h) {
   const int n = sys_.size();
   const double b = sc_.beta, g = sc_.gamma, af = sc_.alpha_f, am = sc_.alpha_m;
   cv_.resize(n), ca_.resize(n);
+  classify_algebraic(J);
   for (int j = 0; j < n; ++j) {
-    if (first_order_[j]) {
+    if (algebraic_[j]) {
+      cv_[j] = (1.0 - af) / h, ca_[j] = 0.0;
+    } else if (first_order_[j]) {
       cv_[j] = (1.0 - af) / (gamma1 * h);
       ca_[j] = (1.0 - am) / (gamma1 * h * h);
     } else {

@@ -72,6 +72,7 @@ class Integrator {
  private:
   bool newton_modified() const { return nw_.modified; }
   bool try_step(double h, double t1);
+  void classify_algebraic(const rk::SystemJacobians& J);
   void build_matrix(const rk::SystemJacobians& J, double h);
   bool factorize();
   [[noreturn]] void fail(double h) const;
@@ -83,6 +84,11 @@ class Integrator {
   double length_floor_;  // the model's smallest DOF length: the round-off scale of q near zero
   rk::SystemState x_, mid_, trial_, jac_at_;  // accepted state at t_n, the evaluation point, the trial state at t_{n+1}
   std::vector<char> first_order_;   // DOF has neither mass row nor mass column: q' integrated by the trapezoidal rule
+  // First-order DOF with no damping row or column either (a Lagrange multiplier, an algebraic
+  // state): no equation reads its rates, so q' is the backward difference and q'' is 0 (the
+  // trapezoidal rule would let q' drift by a constant per period and q'' grow without bound).
+  // Classified at every iteration matrix, so a DOF whose damping appears later is integrated.
+  std::vector<char> algebraic_;
   Eigen::VectorXd cv_, ca_;          // d q'_mid / d q_{n+1}, d q''_mid / d q_{n+1} per DOF
   rk::SparseMatrix S_, S_factored_;
   double h_matrix_ = -1.0;  // step the current factorization was formed for
