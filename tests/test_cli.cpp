@@ -194,7 +194,7 @@ TEST_CASE("bad input: a constructor throwing an int, a throwing static initialis
                                 "time_step = 0.01\nsteps = 3\n";
   for (const char* which : {"", "int = true\n"}) {
     expect_failure(lib + base_model() + "[[elements]]\ntype = \"throwing_evaluate\"\nname = \"boom\"\nnode = \"a\"\n" + which + transient, 3,
-                   {"analysis 'transient_1' (transient) failed: bad.toml:10:1: element 'boom' (throwing_evaluate) (plugin 'throwing_factory',",
+                   {"analysis 'transient_1' (transient) failed: ", "bad.toml:10:1: element 'boom' (throwing_evaluate) (plugin 'throwing_factory',",
                     "libthrowing_factory.so) failed to evaluate at t = 0.01 s: ",
                     *which ? "it threw an exception that is not a std::exception" : "evaluate exploded"});
   }

@@ -120,8 +120,11 @@ void PluginLoader::load(const fs::path& library) {
 
   // dlopen first for the loader's own message (Boost.DLL drops dlerror()); the handle stays open.
   // The library's static initialisers run inside it: one that throws is reported with the file.
+  // glibc declares dlopen nothrow, so a direct call would let the compiler drop the handler:
+  // call it through a pointer the compiler cannot see through.
+  void* (*volatile open)(const char*, int) = &dlopen;
   void* handle = nullptr;
-  reported([&] { handle = dlopen(canonical.c_str(), RTLD_NOW | RTLD_LOCAL); },
+  reported([&] { handle = open(canonical.c_str(), RTLD_NOW | RTLD_LOCAL); },
            fmt::format("plugin library {} failed while it was loaded (a static initialiser threw)", file), ExitCode::plugin_error);
   if (!handle) {
     const char* why = dlerror();
