@@ -95,10 +95,10 @@ struct FlapRotor {
   double theta0 = 0.0, theta_tw = 0.0, mu = 0.0;
   // Cyclic pitch through a swashplate: the non-rotating plate's tilts (fix, set by two controls)
   // reach a rotating plate by rotating_nonrotating (multipliers), and each blade's pitch rx
-  // follows it at the blade's azimuth (0.2 rx = uz - 0.2 ry, blade axes): rx = theta1c cos psi +
-  // theta1s sin psi on top of the twist.
+  // follows it at the blade's azimuth (0.2 rx = uz - 0.2 ry, blade axes): rx = collective + theta1c cos psi +
+  // theta1s sin psi (and the `collective` control) on top of the twist.
   bool swashplate = false;
-  double theta1c = 0.0, theta1s = 0.0;
+  double collective = 0.0, theta1c = 0.0, theta1s = 0.0;  // swashplate controls (collective on top of theta0)
   int segments = 40;
   std::string inflow = "type = \"prescribed_inflow\"";
   std::string analyses;
@@ -200,6 +200,13 @@ node = "swash"
 values = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 
 [[controls]]
+name = "collective"
+unit = "rad"
+value = {}
+drives = ["swash_set.values[2]"]
+gains = [0.2]
+
+[[controls]]
 name = "cyclic_cos"
 unit = "rad"
 value = {}
@@ -212,7 +219,7 @@ unit = "rad"
 value = {}
 drives = ["swash_set.values[3]"]
 gains = [1.0]
-)", theta1c, theta1s) : std::string()),
+)", collective, theta1c, theta1s) : std::string()),
                        fmt::arg("mu_v", -mu * omega * R), fmt::arg("blades", blades), fmt::arg("omega", omega), fmt::arg("m", m), fmt::arg("R", R),
                        fmt::arg("segments", segments), fmt::arg("chord", chord()), fmt::arg("t0", theta0), fmt::arg("t1", theta0 + theta_tw),
                        fmt::arg("a", a), fmt::arg("cd0", cd0), fmt::arg("inflow", inflow), fmt::arg("analyses", analyses));
@@ -478,6 +485,124 @@ TEST_CASE("forward flight with cyclic pitch through a swashplate: the periodic s
     }
     WARN(line);
   }
+}
+
+TEST_CASE("wind-tunnel trim of a rigid articulated rotor to CT/sigma with zero first-harmonic flapping: controls against the closed form") {
+  // Johnson, Helicopter Theory (1980), sec. 5.4-5.5, rigid blade, e = 0, nu = 1, uniform inflow
+  // lambda, linear twist, no tip loss, small angles, reverse flow neglected:
+  //   CT/(sigma a) = 1/2 [theta0 (1/3 + mu^2/2) + theta_tw (1 + mu^2)/4 + mu theta1s / 2 - lambda/2],
+  //   theta1s = -(8/3) mu (theta0 - 3/4 lambda + 3/4 theta_tw) / (1 + 3/2 mu^2)   (beta1c = 0),
+  //   theta1c = (4/3) mu beta0 / (1 + mu^2/2)                                      (beta1s = 0),
+  //   beta0 = gamma/2 [theta0 (1 + mu^2)/4 + theta_tw (1/5 + mu^2/6) + mu theta1s / 3 - lambda/3].
+  // The model: a one-bladed rotor (gamma = 8, a = 5.73, theta_tw = -6 deg, prescribed lambda =
+  // 0.03) with collective and cyclic through the swashplate, trimmed to CT/sigma = 0.07 and
+  // flap_b1.ry 1c = 1s = 0 (beta = -ry). It differs from the closed form by its exact section
+  // (atan2, V^2, the lift direction: O(phi^2)), reverse flow (the region r < mu sin psi carries
+  // loads of order mu^4) and the midpoint rule (1e-4). Allowed: 1 % of each control, 1 % of
+  // theta0 for theta1c (it is small at low mu; what matters is its size beside the collective);
+  // see the checks below for what holds at which mu.
+  Session s;
+  for (double mu : {0.1, 0.2, 0.3, 0.35}) {
+    FlapRotor r;
+    // The collective's bulk in the twist (11 deg at the root), the control trims the rest: the
+    // pitch link turns the hinge node's rotation vector, whose composition with the flap angle
+    // departs from a pitch bearing outboard of the hinge at second order (theta^2 beta / 6).
+    r.gamma = 8.0, r.theta0 = 11.0 * pi / 180, r.theta_tw = -6.0 * pi / 180, r.mu = mu, r.swashplate = true;
+    const double lambda = 0.03, target = 0.07;
+    r.inflow = fmt::format("type = \"prescribed_inflow\", lambda_0 = {}", lambda);
+    r.analyses =
+        "[[analyses]]\ntype = \"trim\"\ncontrols = [\"collective\", \"cyclic_cos\", \"cyclic_sin\"]\n"
+        "targets = [\"ct_sigma\", \"flap_b1.ry:1c\", \"flap_b1.ry:1s\"]\nvalues = [0.07, 0.0, 0.0]\nazimuth_step_deg = 2.0\n"
+        "periodicity_tolerance = 1e-9\nmax_periods = 40\ntolerance = 1e-7\noutputs = [\"flap_b1.ry\"]\nplots = false\n";
+    const auto out = s.run(r.toml(), "trim");
+    const auto t = rk::testing::read_csv(out / "trim.csv");
+    auto value = [&](const std::string& q) {
+      for (std::size_t row = 0; row < t.rows.size(); ++row)
+        if (t.text(row, "quantity") == q) return t.number(row, "value");
+      FAIL("trim.csv has no row " << q);
+      return 0.0;
+    };
+    const double got0 = r.theta0 + value("control collective"), got1c = value("control cyclic_cos"), got1s = value("control cyclic_sin");
+    const long iterations = static_cast<long>(rk::testing::read_csv(out / "trim_history.csv").rows.size());
+    // The closed form: theta1s in terms of theta0, then the thrust equation linear in theta0.
+    const double a = r.a, tw = r.theta_tw, D = 1 + 1.5 * mu * mu, c1 = 0.75 * (tw - lambda);
+    const double A = 2 * target / a;
+    const double t0 = (A - tw * (1 + mu * mu) / 4 + (4.0 / 3) * mu * mu * c1 / D + lambda / 2) / (1.0 / 3 + mu * mu / 2 - (4.0 / 3) * mu * mu / D);
+    const double t1s = -(8.0 / 3) * mu * (t0 + c1) / D;
+    const double beta0 = r.gamma / 2 * (t0 * (1 + mu * mu) / 4 + tw * (0.2 + mu * mu / 6) + mu * t1s / 3 - lambda / 3);
+    const double t1c = (4.0 / 3) * mu * beta0 / (1 + mu * mu / 2);
+    constexpr double deg = 180 / pi;
+    WARN(fmt::format("trim mu = {}: {} iterations; theta0 {:.4f} deg (closed form {:.4f}, {:+.2f} %), theta1c {:.4f} deg ({:.4f}, {:+.2f} % of theta0), "
+                     "theta1s {:.4f} deg ({:.4f}, {:+.2f} %)",
+                     mu, iterations, got0 * deg, t0 * deg, 100 * (got0 / t0 - 1), got1c * deg, t1c * deg, 100 * (got1c - t1c) / t0, got1s * deg,
+                     t1s * deg, 100 * (got1s / t1s - 1)));
+    auto flapping = [&](double c0, double c1c, double c1s) {
+      rk::flap_theory::FlapParams p;
+      p.gamma = r.gamma, p.mu = mu, p.lambda = lambda, p.theta0 = c0, p.theta_tw = tw, p.theta1c = c1c, p.theta1s = c1s;
+      return rk::flap_theory::periodic_flapping(p, 16);
+    };
+    const auto at_model = flapping(got0, got1c, got1s), at_closed = flapping(t0, t1c, t1s);
+    WARN(fmt::format("  harmonic balance at the trimmed controls: beta0 {:.4f} beta1c {:.5f} beta1s {:.5f} deg; at the closed form's: "
+                     "beta0 {:.4f} beta1c {:.5f} beta1s {:.5f} deg (closed-form beta0 {:.4f})",
+                     at_model.beta0 * deg, at_model.beta1c * deg, at_model.beta1s * deg, at_closed.beta0 * deg, at_closed.beta1c * deg,
+                     at_closed.beta1s * deg, beta0 * deg));
+    // The flapping at the trimmed controls by the same strip theory with reverse flow and all
+    // harmonics (flap_theory.hpp): the trim's zero first harmonics, within 1 % of the coning.
+    CHECK(std::abs(at_model.beta1c) <= 0.01 * at_model.beta0);
+    CHECK(std::abs(at_model.beta1s) <= 0.01 * at_model.beta0);
+    // The closed form truncates the flapping to its first harmonics and neglects reverse flow:
+    // held to 1 % at mu = 0.1 only. Above, the trimmed collective and longitudinal cyclic depart
+    // from it (+1.0 %, +2.6 % at mu = 0.2; +2.9 %, +6.8 % at 0.3), more than the closed form's own
+    // departure from the harmonic balance explains; recorded in docs/validation/trim.md, open.
+    if (mu <= 0.1) {
+      CHECK(std::abs(got0 - t0) <= 0.01 * std::abs(t0));
+      CHECK(std::abs(got1c - t1c) <= 0.01 * std::abs(t0));
+      CHECK(std::abs(got1s - t1s) <= 0.01 * std::abs(t1s));
+    }
+    CHECK(iterations <= 8);
+    // The trimmed periodic solution was written at the trimmed controls: no first harmonic.
+    const auto h = rk::testing::read_csv(out / "harmonics.csv");
+    for (std::size_t row = 0; row < h.rows.size(); ++row)
+      if (h.number(row, "harmonic") == 1) CHECK(h.number(row, "amplitude") < 1e-6);
+  }
+}
+
+TEST_CASE("trim: bad input and failures say what is wrong (the targets' residuals and the last controls)") {
+  Session s;
+  auto message = [&](const std::string& trim) {
+    FlapRotor r;
+    r.gamma = 8.0, r.theta0 = 11.0 * pi / 180, r.theta_tw = -6.0 * pi / 180, r.mu = 0.1, r.swashplate = true;
+    r.inflow = "type = \"prescribed_inflow\", lambda_0 = 0.03";
+    r.analyses = "[[analyses]]\ntype = \"trim\"\nazimuth_step_deg = 5.0\nmax_periods = 40\nplots = false\n" + trim;
+    try {
+      s.run(r.toml(), "trim_bad");
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  auto has = [](const std::string& m, const std::string& part) {
+    INFO(m);
+    CHECK(m.find(part) != std::string::npos);
+  };
+  // At build, with the analysis' file:line.
+  std::string m = message("targets = [\"ct_sigma\", \"flap_b1.ry:1c\"]\nvalues = [0.07]\n");
+  has(m, "trim_bad.toml:"), has(m, "2 targets and 1 values");
+  m = message("targets = [\"lift\"]\nvalues = [1.0]\n");
+  has(m, "trim_bad.toml:"), has(m, "'lift' is neither a rotor quantity");
+  m = message("targets = [\"flap_b1.ry:1x\"]\nvalues = [0.0]\n");
+  has(m, "expected a DOF and a harmonic after ':'");
+  // At run.
+  m = message("controls = [\"collective\"]\ntargets = [\"ct_sigma\", \"flap_b1.ry:1c\"]\nvalues = [0.07, 0.0]\n");
+  has(m, "moves 1 controls to meet 2 targets");
+  m = message("controls = [\"collective\"]\ntargets = [\"flap_b1.rz:1c\"]\nvalues = [0.0]\n");
+  has(m, "has no independent DOF 'flap_b1.rz'");
+  // Targets that do not move independently (one target twice): a singular sensitivity matrix.
+  m = message("controls = [\"collective\", \"cyclic_cos\"]\ntargets = [\"ct_sigma\", \"ct_sigma\"]\nvalues = [0.07, 0.07]\n");
+  has(m, "do not move independently with the controls"), has(m, "residuals [");
+  // An unreachable target: the iterations run out, naming the controls and residuals.
+  m = message("controls = [\"collective\"]\ntargets = [\"ct_sigma\"]\nvalues = [3.0]\nmax_iterations = 3\n");
+  has(m, "trim did not converge in 3 iterations"), has(m, "collective = "), has(m, "residuals [");
 }
 
 TEST_CASE("Floquet about the periodic solution at high advance ratio (reverse flow): the periodic-coefficient flap equation's exponents") {

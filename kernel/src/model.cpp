@@ -330,27 +330,28 @@ std::vector<ControlInfo> AssembledModel::controls() const {
 }
 
 void AssembledModel::residual_at_controls(const SystemState& s, const Eigen::VectorXd& u, Eigen::VectorXd& R) const {
+  if (u.size() == static_cast<Eigen::Index>(control_values_.size()) && std::equal(control_values_.begin(), control_values_.end(), u.data()))
+    return residual(s, R);
+  at_controls(u)->residual(s, R);
+}
+
+std::shared_ptr<const System> AssembledModel::at_controls(const Eigen::VectorXd& u) const {
   if (u.size() != static_cast<Eigen::Index>(control_values_.size()))
     throw Error(fmt::format("{} control values given for the model's {} controls", u.size(), control_values_.size()));
   const std::vector<double> values(u.data(), u.data() + u.size());
-  if (values == control_values_) return residual(s, R);
-  std::shared_ptr<const AssembledModel> at;
-  {
-    std::lock_guard lock(at_controls_mutex_);
-    auto it = at_controls_.find(values);
-    if (it == at_controls_.end()) {
-      if (at_controls_.size() >= 64) at_controls_.clear();
-      auto model = std::make_unique<AssembledModel>(input_, registry_, &values);
-      // Controls set parameters and prescribed values, never which DOFs are independent.
-      if (model->dof_labels() != labels_)
-        throw Error(fmt::format("the controls at other values change the model's independent DOFs ({} instead of {}); a control may set "
-                                "parameters and prescribed values, not which DOFs are free",
-                                model->size(), size()));
-      it = at_controls_.emplace(values, std::move(model)).first;
-    }
-    at = it->second;
+  std::lock_guard lock(at_controls_mutex_);
+  auto it = at_controls_.find(values);
+  if (it == at_controls_.end()) {
+    if (at_controls_.size() >= 64) at_controls_.clear();
+    auto model = std::make_shared<AssembledModel>(input_, registry_, &values);
+    // Controls set parameters and prescribed values, never which DOFs are independent.
+    if (model->dof_labels() != labels_)
+      throw Error(fmt::format("the controls at other values change the model's independent DOFs ({} instead of {}); a control may set "
+                              "parameters and prescribed values, not which DOFs are free",
+                              model->size(), size()));
+    it = at_controls_.emplace(values, std::move(model)).first;
   }
-  at->residual(s, R);
+  return it->second;
 }
 
 FrameMotion AssembledModel::frame_motion(const std::string& frame, double t) const {

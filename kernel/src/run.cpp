@@ -25,10 +25,14 @@ namespace {
 class RunContext final : public AnalysisContext {
  public:
   RunContext(const System& system, OutputSink& out, std::function<void(const std::string&)> progress)
-      : system_(system), out_(out), progress_(std::move(progress)) {
+      : system_(&system), out_(out), progress_(std::move(progress)) {
     state_.resize(system.size());
   }
-  const System& system() const override { return system_; }
+  const System& system() const override { return *system_; }
+  void set_controls(const Eigen::VectorXd& u) override {
+    moved_ = system_->at_controls(u);
+    system_ = moved_.get();
+  }
   SystemState& state() override { return state_; }
   OutputSink& output() override { return out_; }
   void progress(const std::string& line) override {
@@ -37,7 +41,8 @@ class RunContext final : public AnalysisContext {
   }
 
  private:
-  const System& system_;
+  const System* system_;
+  std::shared_ptr<const System> moved_;  // the model at the controls an analysis set (trim)
   OutputSink& out_;
   SystemState state_;
   std::function<void(const std::string&)> progress_;

@@ -10,6 +10,7 @@
 // which for am = 0 is the HHT-alpha method (Hilber, Hughes & Taylor 1977; alpha = af = -alpha_HHT)
 // and for am = af = 0 Newmark's method.
 #include "integrator.hpp"
+#include "periodic.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -18,6 +19,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -457,6 +459,36 @@ SavedState read_state_file(const rk::System& sys, const std::string& path) {
   for (int j = 0; j < sys.size(); ++j)
     if (!seen[j]) throw rk::Error(fmt::format("the state file '{}' has no row for DOF '{}' of this model", path, sys.dof_labels()[j]));
   return out;
+}
+
+PeriodicMarch march_periodic(const rk::System& sys, Integrator& integ, double period, long steps, double tolerance, long max_periods,
+                             const std::function<void(const rk::SystemState&)>& begin, const std::function<void(const rk::SystemState&)>& step,
+                             const std::function<void(long, double, double)>& done) {
+  const double h = period / static_cast<double>(steps), vs = period / (2 * std::numbers::pi);
+  const double length_floor = rk::smallest_dof_length(sys);
+  PeriodicMarch m;
+  for (long k = 1; k <= max_periods; ++k) {
+    const rk::SystemState start = integ.state();
+    begin(start);
+    for (long n = 1; n <= steps; ++n) {
+      integ.advance(h);
+      step(integ.state());
+    }
+    // Change of the state at the same azimuth, rates in displacement units (times T / 2 pi).
+    const auto& end = integ.state();
+    const double dq = (end.q - start.q).lpNorm<Eigen::Infinity>(), dv = vs * (end.qd - start.qd).lpNorm<Eigen::Infinity>();
+    const double scale = std::max({end.q.lpNorm<Eigen::Infinity>(), vs * end.qd.lpNorm<Eigen::Infinity>(), 1e-300});
+    m.periods = k, m.change = std::max(dq, dv) / scale;
+    done(k, end.time, m.change);
+    // A state at rest whose motion is round-off (an exact equilibrium, e.g. a balanced rotor
+    // unforced) never changes by a factor tol of itself; its change is round-off of the model's
+    // smallest DOF length.
+    if (m.change <= tolerance || std::max(dq, dv) <= 64 * std::numeric_limits<double>::epsilon() * length_floor) {
+      m.converged = true;
+      break;
+    }
+  }
+  return m;
 }
 
 }  // namespace rk_time

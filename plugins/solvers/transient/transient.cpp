@@ -19,6 +19,7 @@
 #include <rotorkit/rotor.hpp>
 
 #include "integrator.hpp"
+#include "periodic.hpp"
 
 namespace {
 
@@ -249,6 +250,28 @@ class Transient final : public rk::Analysis {
   double h_ = 0.0;
 };
 
+}  // namespace
+
+long rk_time::period_steps(const rk::Params& p) {
+  const long n = p.integer("steps_per_period");
+  const double az = p.real("azimuth_step_deg");
+  if ((n > 0) == (az > 0)) throw rk::Error("give exactly one of steps_per_period and azimuth_step_deg");
+  if (az <= 0) return n;
+  const double k = 360.0 / az;
+  if (std::abs(k - std::round(k)) > 1e-9 * k) throw rk::Error(fmt::format("azimuth_step_deg = {} does not divide 360 degrees", az));
+  return std::lround(k);
+}
+
+double rk_time::period_of(const rk::System& sys, const rk::Params& p) {
+  if (p.real("period") > 0) return p.real("period");
+  const auto r = rk::analysis_rotor(sys, p.text("rotor"));
+  if (!r) throw rk::Error("give the period: the model has no rotor subsystem whose revolution would set it");
+  if (r->omega == 0.0) throw rk::Error(fmt::format("rotor '{}' does not turn (omega = 0): give the period", r->name));
+  return 2 * std::numbers::pi / std::abs(r->omega);
+}
+
+namespace {
+
 class Periodic final : public rk::Analysis {
  public:
   static rk::ParamList params() {
@@ -270,24 +293,14 @@ class Periodic final : public rk::Analysis {
   Periodic(const rk::Params& p, const rk::BuildContext& ctx)
       : p_(p), scheme_(rk_time::scheme_from(p)), newton_(rk_time::newton_from(p)),
         state_file_(p.text("initial_state").empty() ? std::string() : ctx.resolve_path(p.text("initial_state")).string()) {
-    given_period_ = p.real("period");  // 0: one revolution of the model's rotor (at run)
-    if (given_period_ > 0 && !p.text("rotor").empty()) throw rk::Error("give period or rotor, not both (rotor: one revolution of it is the period)");
-    const long n = p.integer("steps_per_period");
-    const double az = p.real("azimuth_step_deg");
-    if ((n > 0) == (az > 0)) throw rk::Error("give exactly one of steps_per_period and azimuth_step_deg");
-    if (az > 0) {
-      const double k = 360.0 / az;
-      if (std::abs(k - std::round(k)) > 1e-9 * k) throw rk::Error(fmt::format("azimuth_step_deg = {} does not divide 360 degrees", az));
-      steps_ = std::lround(k);
-    } else {
-      steps_ = n;
-    }
+    if (p.real("period") > 0 && !p.text("rotor").empty()) throw rk::Error("give period or rotor, not both (rotor: one revolution of it is the period)");
+    steps_ = rk_time::period_steps(p);
   }
 
   void run(rk::AnalysisContext& ctx) override {
     const rk::System& sys = ctx.system();
-    const double period = given_period_ > 0 ? given_period_ : rotor_period(sys);
-    const double h = period / steps_, omega = 2 * std::numbers::pi / period;
+    const double period = rk_time::period_of(sys, p_);
+    const double omega = 2 * std::numbers::pi / period;
     History hist(sys, p_);
     hist.deferred_loads = true;  // the loads of the converged period only
     Integrator integ(sys, scheme_, newton_);
@@ -296,9 +309,6 @@ class Periodic final : public rk::Analysis {
     rk::Table conv{"periodic_convergence", {"period", "time", "change"}, {}};
     const double tol = p_.real("periodicity_tolerance");
     const long max_periods = p_.integer("max_periods");
-    double change = 0.0;
-    bool converged = false;
-    long k = 1;
     auto finish = [&] {
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       ctx.output().write_table(conv);
@@ -306,36 +316,21 @@ class Periodic final : public rk::Analysis {
       ctx.output().write_table(stats_table(integ.stats(), wall));
       ctx.output().write_file("final_state.csv", rk_time::state_file(sys, integ));
     };
-    const double length_floor = rk::smallest_dof_length(sys);
-    for (; k <= max_periods; ++k) {
-      const rk::SystemState start = integ.state();
-      hist.clear();
-      hist.record(start);
-      try {
-        for (long n = 1; n <= steps_; ++n) {
-          integ.advance(h);
-          hist.record(integ.state());
-        }
-      } catch (const rk::SolverError&) {
-        finish();
-        throw;
-      }
-      // Change of the state at the same azimuth, rates in displacement units (times T / 2 pi).
-      const auto& end = integ.state();
-      const double vs = 1.0 / omega;
-      const double dq = (end.q - start.q).lpNorm<Eigen::Infinity>(), dv = vs * (end.qd - start.qd).lpNorm<Eigen::Infinity>();
-      const double scale = std::max({end.q.lpNorm<Eigen::Infinity>(), vs * end.qd.lpNorm<Eigen::Infinity>(), 1e-300});
-      change = std::max(dq, dv) / scale;
-      conv.add({k, end.time, change});
-      ctx.progress(fmt::format("periodic: period {}, change {:.3e}", k, change));
-      // A state at rest whose motion is round-off (an exact equilibrium, e.g. a balanced rotor
-      // unforced) never changes by a factor tol of itself; its change is round-off of the model's
-      // smallest DOF length.
-      if (change <= tol || std::max(dq, dv) <= 64 * std::numeric_limits<double>::epsilon() * length_floor) {
-        converged = true;
-        break;
-      }
+    rk_time::PeriodicMarch march;
+    try {
+      march = rk_time::march_periodic(
+          sys, integ, period, steps_, tol, max_periods, [&](const rk::SystemState& s) { hist.clear(), hist.record(s); },
+          [&](const rk::SystemState& s) { hist.record(s); },
+          [&](long k, double time, double change) {
+            conv.add({k, time, change});
+            ctx.progress(fmt::format("periodic: period {}, change {:.3e}", k, change));
+          });
+    } catch (const rk::SolverError&) {
+      finish();
+      throw;
     }
+    const bool converged = march.converged;
+    const double change = march.change;
     finish();
     if (!converged)
       throw rk::SolverError(fmt::format("the response did not become periodic in {} periods: the last per-period change is {:.3e} "
@@ -365,19 +360,10 @@ class Periodic final : public rk::Analysis {
     ctx.output().write_table(tab);
   }
 
-  // One revolution of the model's rotor (the one named `rotor`, if given).
-  double rotor_period(const rk::System& sys) const {
-    const auto r = rk::analysis_rotor(sys, p_.text("rotor"));
-    if (!r) throw rk::Error("give the period: the model has no rotor subsystem whose revolution would set it");
-    if (r->omega == 0.0) throw rk::Error(fmt::format("rotor '{}' does not turn (omega = 0): give the period", r->name));
-    return 2 * std::numbers::pi / std::abs(r->omega);
-  }
-
   rk::Params p_;
   rk_time::Scheme scheme_;
   rk_time::NewtonSettings newton_;
   std::string state_file_;
-  double given_period_ = 0.0;
   long steps_ = 0;
 };
 
@@ -429,6 +415,12 @@ steps_per_period = 100
 
 }  // namespace
 
+rk::ParamList rk_time::periodic_params() { return Periodic::params(); }
+
+std::unique_ptr<rk::Analysis> rk_time::make_periodic(const rk::Params& p, const rk::BuildContext& ctx) {
+  return std::make_unique<Periodic>(p, ctx);
+}
+
 ROTORKIT_PLUGIN("transient", "1.0.0") {
   registry.add<rk::Analysis, Transient>({.name = "transient",
                                          .summary = "nonlinear transient response: Newmark, HHT-alpha or generalized-alpha with Newton iterations per step",
@@ -440,4 +432,5 @@ ROTORKIT_PLUGIN("transient", "1.0.0") {
                                         .params = Periodic::params(),
                                         .example = periodic_example,
                                         .removed = {{"rotor_speed", rk::rotor_speed_removed}}});
+  rk_time::register_trim(registry);
 }

@@ -35,6 +35,13 @@ class AnalysisContext {
   virtual OutputSink& output() = 0;
   // One progress line (iterations, sweep steps); shown unless the run is quiet.
   virtual void progress(const std::string& line) = 0;
+  // Moves the model's controls to u (System::controls() order) for this analysis and the ones
+  // after it: system() becomes system().at_controls(u), with the same DOFs, so state() carries
+  // over. Trim leaves the controls it found this way.
+  virtual void set_controls(const Eigen::VectorXd& u) {
+    (void)u;
+    throw Error("this run cannot change the model's controls");
+  }
 };
 
 class Analysis {

@@ -8,6 +8,7 @@
 // and its sparse Jacobians K, C, M (derivatives with respect to q_hat, q_hat', q_hat'').
 #include <algorithm>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -130,6 +131,12 @@ class System {
   virtual void residual_at_controls(const SystemState& s, const Eigen::VectorXd& u, Eigen::VectorXd& R) const {
     (void)s, (void)u, (void)R;
     throw Error("this System has no controls");
+  }
+  // The same model with its controls at u (one value per control): the same independent DOFs,
+  // so a state of this System is a state of the other (trim moves the controls this way).
+  virtual std::shared_ptr<const System> at_controls(const Eigen::VectorXd& u) const {
+    (void)u;
+    throw Error("this System cannot be rebuilt at other control values");
   }
 
   // The aerodynamic model (supercomponents, components, aerosegments and their ACPs), or nullptr

@@ -50,6 +50,7 @@ class AssembledModel final : public System {
   void aero_loads(const SystemState& s, AeroLoads& out) const override;
   std::vector<ControlInfo> controls() const override;
   void residual_at_controls(const SystemState& s, const Eigen::VectorXd& u, Eigen::VectorXd& R) const override;
+  std::shared_ptr<const System> at_controls(const Eigen::VectorXd& u) const override;
   std::vector<ElementResidual> element_residuals(const SystemState& s) const override;
   std::vector<BladeNode> blade_nodes() const override;
 

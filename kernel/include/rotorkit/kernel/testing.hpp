@@ -125,11 +125,13 @@ struct MemoryOutput final : OutputSink {
 // An analysis context on a System (which must outlive it): the state starts at zero.
 struct MockContext final : AnalysisContext {
   explicit MockContext(const System& s) : sys(s) { st.resize(s.size()); }
-  const System& system() const override { return sys; }
+  const System& system() const override { return moved ? *moved : sys; }
   SystemState& state() override { return st; }
   OutputSink& output() override { return sink; }
   void progress(const std::string&) override {}
+  void set_controls(const Eigen::VectorXd& u) override { moved = system().at_controls(u); }
   const System& sys;
+  std::shared_ptr<const System> moved;  // after set_controls
   SystemState st;
   MemoryOutput sink;
 };

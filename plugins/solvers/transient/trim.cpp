@@ -1,0 +1,354 @@
+// trim: the controls for which the periodic solution meets chosen targets (wind-tunnel trim:
+// the shaft fixed, the model's [[controls]] moved).
+//
+// For controls u the periodic solution comes from march_periodic (the `periodic` analysis'
+// march), started from the last converged state; the targets y(u) are period means of a rotor's
+// loads (thrust, CT/sigma, hub moments, power, ...) and harmonics of DOFs (flapping 1c, 1s).
+// Newton on y(u) = y*: the sensitivity matrix dy/du by forward differences (its columns solved
+// in parallel), then Broyden's update while the residual falls (a new matrix when it does not),
+// each step limited to `step_limit` per control. Converged when the Newton correction is below
+// `tolerance` in every control. Then the controls stay set (AnalysisContext::set_controls) and
+// `periodic` writes its usual outputs at the trimmed state; trim_history.csv and trim.csv
+// record the iterations and the result.
+#include <algorithm>
+#include <cmath>
+#include <future>
+#include <numbers>
+#include <thread>
+
+#include <Eigen/Dense>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <rotorkit/aero_model.hpp>
+#include <rotorkit/analysis.hpp>
+#include <rotorkit/harmonics.hpp>
+#include <rotorkit/plugin.hpp>
+
+#include "periodic.hpp"
+
+namespace {
+
+// A rotor quantity's period mean (RotorAeroLoads), by name.
+const std::vector<std::string>& rotor_quantities() {
+  static const std::vector<std::string> q = {"thrust", "h_force", "y_force", "roll", "pitch", "torque", "power", "ct", "cq", "cp", "ct_sigma"};
+  return q;
+}
+
+double rotor_quantity(const rk::RotorAeroLoads& r, const std::string& q) {
+  if (q == "thrust") return r.thrust;
+  if (q == "h_force") return r.h_force;
+  if (q == "y_force") return r.y_force;
+  if (q == "roll") return r.roll;
+  if (q == "pitch") return r.pitch;
+  if (q == "torque") return r.torque;
+  if (q == "power") return r.power;
+  if (q == "ct") return r.ct;
+  if (q == "cq") return r.cq;
+  if (q == "cp") return r.cp;
+  return r.ct_sigma;
+}
+
+// "ct_sigma" (a rotor quantity) or "flap_b1.ry:1c" (a DOF's harmonic: 0, 1c, 1s, 2c, ...).
+struct Target {
+  std::string text;
+  std::string quantity;  // rotor quantity, or the DOF label
+  bool harmonic = false;
+  int order = 0;
+  bool sine = false;
+  double value = 0.0;
+};
+
+Target parse_target(const std::string& text, double value) {
+  Target t{text, text, false, 0, false, value};
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos) {
+    if (std::find(rotor_quantities().begin(), rotor_quantities().end(), text) == rotor_quantities().end())
+      throw rk::Error(fmt::format("trim target '{}' is neither a rotor quantity ({}) nor a DOF harmonic such as \"flap_b1.ry:1c\"", text,
+                                  fmt::join(rotor_quantities(), ", ")));
+    return t;
+  }
+  t.harmonic = true, t.quantity = text.substr(0, colon);
+  const std::string h = text.substr(colon + 1);
+  std::size_t used = 0;
+  int n = -1;
+  try {
+    n = std::stoi(h, &used);
+  } catch (const std::exception&) {
+    n = -1;
+  }
+  const std::string rest = used < h.size() ? h.substr(used) : "";
+  if (n < 0 || t.quantity.empty() || (n == 0 && !rest.empty()) || (n > 0 && rest != "c" && rest != "s"))
+    throw rk::Error(fmt::format("trim target '{}': expected a DOF and a harmonic after ':' (0, 1c, 1s, 2c, ...)", text));
+  t.order = n, t.sine = rest == "s";
+  return t;
+}
+
+class Trim final : public rk::Analysis {
+ public:
+  static rk::ParamList params() {
+    rk::ParamList p = rk_time::periodic_params();
+    for (auto& q : rk::ParamList{
+             rk::texts("controls", "the [[controls]] trim moves (empty: all the model's, in their order)").def(std::vector<std::string>{}),
+             rk::texts("targets", "what the periodic solution must meet: a rotor quantity's period mean (thrust, h_force, y_force, roll, "
+                                  "pitch, torque, power, ct, cq, cp, ct_sigma) or a DOF's harmonic \"<dof>:<n>[c|s]\", e.g. \"flap_b1.ry:1c\"")
+                 .size(1, 64),
+             rk::reals("values", "N, N m, W, 1 or the DOF's unit", "target values, one per target").size(1, 64),
+             rk::integer("max_iterations", "1", "trim iterations (periodic solutions at new controls) at most").min(1).def(20L),
+             rk::real("tolerance", "rad", "converged when the Newton correction of every control is below this").positive().def(1e-6),
+             rk::real("step_limit", "rad", "largest change of a control in one iteration").positive().def(0.05),
+             rk::real("perturbation", "rad", "control step of the finite-difference sensitivities").positive().def(1e-4),
+             rk::text("update", "sensitivity matrix after the first: broyden (rank-one updates, a new one when the residual does not fall) "
+                                "or newton (differenced every iteration)")
+                 .one_of({"broyden", "newton"})
+                 .def(std::string("broyden")),
+         })
+      p.push_back(q);
+    return p;
+  }
+
+  Trim(const rk::Params& p, const rk::BuildContext& ctx)
+      : p_(p), periodic_(rk_time::make_periodic(p, ctx)), scheme_(rk_time::scheme_from(p)), newton_(rk_time::newton_from(p)),
+        steps_(rk_time::period_steps(p)) {
+    const auto names = p.texts("targets");
+    const auto values = p.reals("values");
+    if (names.size() != values.size())
+      throw rk::Error(fmt::format("trim has {} targets and {} values; give one value per target", names.size(), values.size()));
+    for (std::size_t i = 0; i < names.size(); ++i) targets_.push_back(parse_target(names[i], values[i]));
+    if (!p.text("initial_state").empty()) throw rk::Error("trim starts from the pipeline state; initial_state is not used by it");
+  }
+
+  void run(rk::AnalysisContext& ctx) override {
+    const rk::System& base = ctx.system();
+    const auto controls = base.controls();
+    // The trimmed controls (indices into the model's).
+    std::vector<int> moved;
+    const auto chosen = p_.texts("controls");
+    if (chosen.empty()) {
+      for (std::size_t i = 0; i < controls.size(); ++i) moved.push_back(static_cast<int>(i));
+    } else {
+      for (const auto& name : chosen) {
+        auto it = std::find_if(controls.begin(), controls.end(), [&](const rk::ControlInfo& c) { return c.name == name; });
+        if (it == controls.end()) throw rk::Error(fmt::format("trim control '{}' is not one of the model's [[controls]]", name));
+        moved.push_back(static_cast<int>(it - controls.begin()));
+      }
+    }
+    if (moved.empty()) throw rk::Error("trim needs [[controls]] to move; the model has none");
+    if (moved.size() != targets_.size())
+      throw rk::Error(fmt::format("trim moves {} controls to meet {} targets; give as many targets as controls", moved.size(), targets_.size()));
+    for (const auto& t : targets_)
+      if (t.harmonic) dof_of(base, t);
+    const int m = static_cast<int>(moved.size());
+    Eigen::VectorXd all(static_cast<Eigen::Index>(controls.size()));
+    for (std::size_t i = 0; i < controls.size(); ++i) all[static_cast<Eigen::Index>(i)] = controls[i].value;
+    auto full = [&](const Eigen::VectorXd& u) {
+      Eigen::VectorXd v = all;
+      for (int j = 0; j < m; ++j) v[moved[static_cast<std::size_t>(j)]] = u[j];
+      return v;
+    };
+    Eigen::VectorXd u(m), target(m);
+    for (int j = 0; j < m; ++j) u[j] = all[moved[static_cast<std::size_t>(j)]], target[j] = targets_[static_cast<std::size_t>(j)].value;
+
+    rk::Table history{"trim_history", {"iteration"}, {}};
+    for (int j : moved) history.columns.push_back(controls[static_cast<std::size_t>(j)].name);
+    for (const auto& t : targets_) history.columns.push_back(t.text);
+    for (const auto& t : targets_) history.columns.push_back("residual " + t.text);
+    history.columns.push_back("correction");
+    history.columns.push_back("periods");
+
+    const double limit = p_.real("step_limit"), tol = p_.real("tolerance");
+    const long max_it = p_.integer("max_iterations");
+    const bool broyden = p_.text("update") == "broyden";
+    Evaluation at = evaluate(base, full(u), ctx.state(), true);
+    Eigen::MatrixXd J;
+    bool fresh = false;
+    for (long it = 1;; ++it) {
+      const Eigen::VectorXd r = at.y - target;
+      if (J.size() == 0 || !broyden) J = sensitivities(base, full, u, at), fresh = true;
+      Eigen::VectorXd du = -J.fullPivLu().solve(r);
+      if (!du.allFinite() || J.fullPivLu().rank() < m) {
+        history_row(history, it, u, at, r, NAN);
+        ctx.output().write_table(history);
+        throw rk::SolverError(fmt::format("trim: the targets do not move independently with the controls (sensitivity matrix of rank {} "
+                                          "for {} controls); {}",
+                                          J.fullPivLu().rank(), m, describe(controls, moved, u, r)));
+      }
+      const double correction = du.cwiseAbs().maxCoeff();
+      history_row(history, it, u, at, r, correction);
+      ctx.progress(fmt::format("trim: iteration {}, correction {:.3e} rad, {}", it, correction, describe(controls, moved, u, r)));
+      if (correction <= tol) break;
+      if (it >= max_it) {
+        ctx.output().write_table(history);
+        throw rk::SolverError(fmt::format("trim did not converge in {} iterations (last correction {:.3e} rad, tolerance {:.1e}): {}", max_it,
+                                          correction, tol, describe(controls, moved, u, r)));
+      }
+      if (correction > limit) du *= limit / correction;
+      const Eigen::VectorXd u_next = u + du;
+      Evaluation next = evaluate(base, full(u_next), at.state, false);
+      const Eigen::VectorXd r_next = next.y - target;
+      if (broyden) {
+        // Broyden's rank-one update; a residual that does not fall asks for a new matrix.
+        const Eigen::VectorXd dy = next.y - at.y;
+        J += (dy - J * du) * du.transpose() / du.squaredNorm();
+        if (!fresh && r_next.norm() >= r.norm()) J.resize(0, 0);
+        fresh = false;
+      }
+      u = u_next, at = std::move(next);
+    }
+    ctx.output().write_table(history);
+    ctx.output().write_table(result(base, controls, moved, u, at, target));
+    // The trimmed state: the controls stay set, and `periodic` writes its outputs there.
+    ctx.set_controls(full(u));
+    ctx.state() = at.state;
+    periodic_->run(ctx);
+  }
+
+ private:
+  struct Evaluation {
+    Eigen::VectorXd y;
+    rk::SystemState state;  // the converged period's end
+    long periods = 0;
+    std::vector<rk::RotorAeroLoads> rotors;  // period means of each rotor's loads
+  };
+
+  int dof_of(const rk::System& sys, const Target& t) const {
+    const auto& labels = sys.dof_labels();
+    const auto it = std::find(labels.begin(), labels.end(), t.quantity);
+    if (it == labels.end()) throw rk::Error(fmt::format("trim target '{}': the model has no independent DOF '{}'", t.text, t.quantity));
+    return static_cast<int>(it - labels.begin());
+  }
+
+  // The periodic solution at controls `u` from state `from`, and the targets there.
+  Evaluation evaluate(const rk::System& base, const Eigen::VectorXd& u, const rk::SystemState& from, bool first) const {
+    const std::shared_ptr<const rk::System> sys = base.at_controls(u);
+    const double period = rk_time::period_of(*sys, p_);
+    rk_time::Integrator integ(*sys, scheme_, newton_);
+    rk::SystemState s = from;
+    if (s.q.size() != sys->size()) s.resize(sys->size());
+    integ.start(s, first && p_.text("initial_acceleration") == "equilibrium");
+    std::vector<rk::SystemState> states;
+    const auto march = rk_time::march_periodic(
+        *sys, integ, period, steps_, p_.real("periodicity_tolerance"), p_.integer("max_periods"),
+        [&](const rk::SystemState& st) { states.assign(1, st); }, [&](const rk::SystemState& st) { states.push_back(st); },
+        [](long, double, double) {});
+    if (!march.converged)
+      throw rk::SolverError(fmt::format("trim: the response at controls [{:.6g}] did not become periodic in {} periods (last change {:.3e})",
+                                        fmt::join(u, ", "), march.periods, march.change));
+    Evaluation e;
+    e.state = integ.state(), e.periods = march.periods;
+    // Period means over the N samples (the endpoint repeats the start and is left out).
+    const std::size_t N = states.size() - 1;
+    for (std::size_t k = 0; k < N; ++k) {
+      rk::AeroLoads loads;
+      sys->aero_loads(states[k], loads);
+      if (e.rotors.empty()) e.rotors.resize(loads.rotors.size());
+      for (std::size_t i = 0; i < loads.rotors.size(); ++i) {
+        rk::RotorAeroLoads& a = e.rotors[i];
+        const rk::RotorAeroLoads& b = loads.rotors[i];
+        a.name = b.name, a.solidity = b.solidity;
+        for (double rk::RotorAeroLoads::*f : {&rk::RotorAeroLoads::thrust, &rk::RotorAeroLoads::h_force, &rk::RotorAeroLoads::y_force,
+                                              &rk::RotorAeroLoads::roll, &rk::RotorAeroLoads::pitch, &rk::RotorAeroLoads::torque,
+                                              &rk::RotorAeroLoads::power, &rk::RotorAeroLoads::ct, &rk::RotorAeroLoads::cq,
+                                              &rk::RotorAeroLoads::cp, &rk::RotorAeroLoads::ct_sigma})
+          a.*f += b.*f / static_cast<double>(N);
+      }
+    }
+    const double omega = 2 * std::numbers::pi / period;
+    std::vector<double> t(states.size());
+    for (std::size_t k = 0; k < states.size(); ++k) t[k] = states[k].time;
+    e.y.resize(static_cast<Eigen::Index>(targets_.size()));
+    for (std::size_t i = 0; i < targets_.size(); ++i) {
+      const Target& tg = targets_[i];
+      if (tg.harmonic) {
+        const int d = dof_of(*sys, tg);
+        std::vector<double> x(states.size());
+        for (std::size_t k = 0; k < states.size(); ++k) x[k] = states[k].q[d];
+        const rk::Harmonic a = rk::harmonic(t, x, N, tg.order, omega);
+        e.y[static_cast<Eigen::Index>(i)] = tg.sine ? a.sine : a.cosine;
+      } else {
+        e.y[static_cast<Eigen::Index>(i)] = rotor_quantity(rotor_of(e, *sys), tg.quantity);
+      }
+    }
+    return e;
+  }
+
+  // The rotor the rotor targets refer to: `rotor`, or the model's only rotor with airloads.
+  const rk::RotorAeroLoads& rotor_of(const Evaluation& e, const rk::System& sys) const {
+    const std::string& name = p_.text("rotor");
+    if (e.rotors.empty()) throw rk::Error("trim: a rotor target needs a rotor with airloads ([[subsystems.aero]] with an airloads model)");
+    if (name.empty()) {
+      if (e.rotors.size() > 1) throw rk::Error("trim: the model has several rotors with airloads; name the one the targets refer to (rotor)");
+      return e.rotors.front();
+    }
+    (void)sys;
+    for (const auto& r : e.rotors)
+      if (r.name == name) return r;
+    throw rk::Error(fmt::format("trim: rotor '{}' has no airloads", name));
+  }
+
+  // dy/du by forward differences, the columns' periodic solutions in parallel.
+  template <class Full>
+  Eigen::MatrixXd sensitivities(const rk::System& base, const Full& full, const Eigen::VectorXd& u, const Evaluation& at) const {
+    const int m = static_cast<int>(u.size());
+    const double h = p_.real("perturbation");
+    Eigen::MatrixXd J(at.y.size(), m);
+    std::vector<std::future<Eigen::VectorXd>> columns;
+    const bool parallel = std::thread::hardware_concurrency() > 1;
+    for (int j = 0; j < m; ++j) {
+      Eigen::VectorXd up = u;
+      up[j] += h;
+      auto work = [this, &base, &at, v = full(up)] { return evaluate(base, v, at.state, false).y; };
+      columns.push_back(std::async(parallel ? std::launch::async : std::launch::deferred, work));
+    }
+    for (int j = 0; j < m; ++j) J.col(j) = (columns[static_cast<std::size_t>(j)].get() - at.y) / h;
+    return J;
+  }
+
+  static std::string describe(const std::vector<rk::ControlInfo>& controls, const std::vector<int>& moved, const Eigen::VectorXd& u,
+                              const Eigen::VectorXd& r) {
+    std::string s = "controls";
+    for (std::size_t j = 0; j < moved.size(); ++j)
+      s += fmt::format(" {} = {:.6g}", controls[static_cast<std::size_t>(moved[j])].name, u[static_cast<Eigen::Index>(j)]);
+    s += fmt::format(", residuals [{:.3e}]", fmt::join(r, ", "));
+    return s;
+  }
+
+  void history_row(rk::Table& tab, long it, const Eigen::VectorXd& u, const Evaluation& at, const Eigen::VectorXd& r, double correction) const {
+    std::vector<rk::Table::Cell> row{it};
+    for (double v : u) row.push_back(v);
+    for (double v : at.y) row.push_back(v);
+    for (double v : r) row.push_back(v);
+    row.push_back(correction);
+    row.push_back(at.periods);
+    tab.add(std::move(row));
+  }
+
+  rk::Table result(const rk::System& base, const std::vector<rk::ControlInfo>& controls, const std::vector<int>& moved,
+                   const Eigen::VectorXd& u, const Evaluation& at, const Eigen::VectorXd& target) const {
+    rk::Table tab{"trim", {"quantity", "value", "target", "residual"}, {}};
+    for (std::size_t j = 0; j < moved.size(); ++j)
+      tab.add({"control " + controls[static_cast<std::size_t>(moved[j])].name, u[static_cast<Eigen::Index>(j)], std::string(), std::string()});
+    for (std::size_t i = 0; i < targets_.size(); ++i) {
+      const auto k = static_cast<Eigen::Index>(i);
+      tab.add({"target " + targets_[i].text, at.y[k], target[k], at.y[k] - target[k]});
+    }
+    (void)base;
+    for (const auto& r : at.rotors)
+      for (const auto& q : rotor_quantities()) tab.add({r.name + " " + q, rotor_quantity(r, q), std::string(), std::string()});
+    return tab;
+  }
+
+  rk::Params p_;
+  std::unique_ptr<rk::Analysis> periodic_;  // writes the outputs at the trimmed state
+  rk_time::Scheme scheme_;
+  rk_time::NewtonSettings newton_;
+  long steps_ = 0;
+  std::vector<Target> targets_;
+};
+
+}  // namespace
+
+void rk_time::register_trim(rk::Registry& registry) {
+  registry.add<rk::Analysis, Trim>({.name = "trim",
+                                    .summary = "wind-tunnel trim: the controls for which the periodic solution meets rotor-load and flapping targets",
+                                    .params = Trim::params()});
+}
