@@ -804,7 +804,7 @@ TEST_CASE("Caradonna-Tung hover: CT with uniform momentum and with Peters-He inf
   CHECK(std::abs(peters_he / 0.00459 - 1) < 0.3);
 }
 
-TEST_CASE("examples/hover_rotor and examples/forward_flight_rotor run; hover CT and CP beside blade-element momentum theory, 4P hub loads") {
+TEST_CASE("examples/hover_rotor, forward_flight_rotor and wind_tunnel_trim run; hover CT and CP beside blade-element momentum theory, 4P hub loads, trim residuals") {
   // hover_rotor: 4 rigid articulated blades from 20 % radius, linear twist. The closed form of
   // the first test with a root cutout r0 = 0.2 (Johnson sec. 2.4.1: the integrals from r0),
   //   CT = (sigma a / 2)[theta_0 (1 - r0^3)/3 + theta_tw (1 - r0^4)/4 - lambda (1 - r0^2)/2],
@@ -846,4 +846,17 @@ TEST_CASE("examples/hover_rotor and examples/forward_flight_rotor run; hover CT 
   CHECK(mean > 0.0);
   CHECK(p4 > 1e-4 * mean);
   CHECK(low < 1e-8 * mean);  // identical blades: only multiples of 4P reach the hub
+  // wind_tunnel_trim: the three controls meet CT/sigma = 0.07 and zero first-harmonic flapping.
+  const auto trimmed = run("wind_tunnel_trim");
+  const auto t = rk::testing::read_csv(trimmed / "trim.csv");
+  int targets = 0;
+  for (std::size_t row = 0; row < t.rows.size(); ++row)
+    if (t.text(row, "quantity").rfind("target ", 0) == 0) {
+      ++targets;
+      CHECK(std::abs(t.number(row, "residual")) < 1e-6);
+    }
+  CHECK(targets == 3);
+  const auto history = rk::testing::read_csv(trimmed / "trim_history.csv");
+  WARN(fmt::format("examples/wind_tunnel_trim: {} trim iterations", history.rows.size()));
+  CHECK(history.rows.size() <= 6);
 }
