@@ -63,6 +63,13 @@ TEST_CASE("plugins --doc prints each parameter with type, unit, default and rang
   CHECK(d.code == 0);
   CHECK_THAT(d.output, Catch::Contains("EIy") && Catch::Contains("N m^2") && Catch::Contains("(required)") && Catch::Contains("> 0.0"));
   CHECK_THAT(d.output, Catch::Contains("GAy") && Catch::Contains("default: 0.0") && Catch::Contains("template:"));
+  // Airloads and inflow models are reached as inline tables of an aero table: so is their template.
+  auto inflow = cli("plugins --doc uniform_momentum");
+  CHECK(inflow.code == 0);
+  CHECK_THAT(inflow.output, Catch::Contains("inflow = { type = \"uniform_momentum\", variation = \"none\", kappa = 1.0 }") &&
+                                !Catch::Contains("[[inflow]]"));
+  auto airloads = cli("plugins --doc simple_airloads");
+  CHECK_THAT(airloads.output, Catch::Contains("airloads = { type = \"simple_airloads\"") && Catch::Contains("[[subsystems.aero]]"));
   auto bad = cli("plugins --doc linear_bea");
   CHECK(bad.code == 2);
   CHECK_THAT(bad.output, Catch::Contains("did you mean 'linear_beam'"));

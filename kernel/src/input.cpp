@@ -688,6 +688,21 @@ std::string toml_template(const std::string& interface, const std::string& type,
   static const std::map<std::string, std::string> table = {{"element", "elements"}, {"constraint", "constraints"},
                                                            {"analysis", "analyses"}};
   std::ostringstream out;
+  if (interface == "airloads" || interface == "inflow") {
+    // Reached from a model as an inline table of an aero table, not as a table of its own.
+    out << (interface == "airloads" ? "# in a [[subsystems.aero]] table (the section driver `rotorkit airfoil` takes the same keys as an [[airloads]] table):\n"
+                                    : "# in a rotor's [[subsystems.aero]] table (time_constant = tau, s, lags a model without states):\n");
+    out << interface << " = { type = \"" << type << "\"";
+    for (const auto& s : spec)
+      if (!s.required()) out << ", " << s.name << " = " << to_toml(*s.default_value);
+    out << " }\n";
+    for (const auto& s : spec) {
+      std::string range = s.range_text();
+      out << "# " << s.name << (s.required() ? " (required)" : "") << ": " << s.doc << " [" << to_string(s.type)
+          << (s.unit.empty() ? "" : ", " + s.unit) << (range.empty() ? "" : ", " + range) << "]\n";
+    }
+    return out.str();
+  }
   auto t = table.find(interface);
   out << "[[" << (t != table.end() ? t->second : interface) << "]]\ntype = \"" << type << "\"\nname = \"my_" << type << "\"\n";
   for (const auto& s : spec) {
