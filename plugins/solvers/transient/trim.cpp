@@ -158,12 +158,28 @@ class Trim final : public rk::Analysis {
     const double limit = p_.real("step_limit"), tol = p_.real("tolerance");
     const long max_it = p_.integer("max_iterations");
     const bool broyden = p_.text("update") == "broyden";
-    Evaluation at = evaluate(base, full(u), ctx.state(), true);
+    // A periodic solution that fails at some controls ends the trim; the iterations so far stay.
+    auto evaluate_or_stop = [&](const Eigen::VectorXd& v, const rk::SystemState& from, bool first) {
+      try {
+        return evaluate(base, v, from, first);
+      } catch (const rk::SolverError&) {
+        ctx.output().write_table(history);
+        throw;
+      }
+    };
+    Evaluation at = evaluate_or_stop(full(u), ctx.state(), true);
     Eigen::MatrixXd J;
     bool fresh = false;
     for (long it = 1;; ++it) {
       const Eigen::VectorXd r = at.y - target;
-      if (J.size() == 0 || !broyden) J = sensitivities(base, full, u, at), fresh = true;
+      if (J.size() == 0 || !broyden) {
+        try {
+          J = sensitivities(base, full, u, at), fresh = true;
+        } catch (const rk::SolverError&) {
+          ctx.output().write_table(history);
+          throw;
+        }
+      }
       Eigen::VectorXd du = -J.fullPivLu().solve(r);
       if (!du.allFinite() || J.fullPivLu().rank() < m) {
         history_row(history, it, u, at, r, NAN);
@@ -183,7 +199,7 @@ class Trim final : public rk::Analysis {
       }
       if (correction > limit) du *= limit / correction;
       const Eigen::VectorXd u_next = u + du;
-      Evaluation next = evaluate(base, full(u_next), at.state, false);
+      Evaluation next = evaluate_or_stop(full(u_next), at.state, false);
       const Eigen::VectorXd r_next = next.y - target;
       if (broyden) {
         // Broyden's rank-one update; a residual that does not fall asks for a new matrix.
