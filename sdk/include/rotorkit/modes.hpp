@@ -90,7 +90,9 @@ inline StateSpace state_space(const Eigen::MatrixXd& K, const Eigen::MatrixXd& C
                   "DOFs {} have neither mass nor damping: condense them out (reduction, method guyan) before a state-space analysis",
                   list_labels(labels, bad)));
   }
-  const Eigen::MatrixXd Zq = lu.solve(-Kr), Zv = lu.solve(-Cv), Zf = lu.solve(F);
+  // (A model of first-order DOFs only has no velocity columns: an empty solve is skipped, since
+  // Eigen's triangular solve would bind a reference to the empty block's null data.)
+  const Eigen::MatrixXd Zq = lu.solve(-Kr), Zv = n2 > 0 ? Eigen::MatrixXd(lu.solve(-Cv)) : Eigen::MatrixXd(n, 0), Zf = lu.solve(F);
   ss.A.setZero(n + n2, n + n2);
   ss.B.setZero(n + n2, n);
   for (int k = 0; k < n2; ++k) ss.A(second[k], n + k) = 1.0;  // q_2' = v
