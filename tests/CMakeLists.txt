@@ -56,7 +56,10 @@ add_test(NAME flap_theory.tests COMMAND test_flap_theory)
 rotorkit_add_test_executable(test_aeroelastic test_aeroelastic.cpp)
 target_compile_definitions(test_aeroelastic PRIVATE ROTORKIT_CLI="$<TARGET_FILE:rotorkit_cli>" ROTORKIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_aeroelastic rotorkit_cli ${_all_plugins})
-add_test(NAME aeroelastic.tests COMMAND test_aeroelastic)
+# Three groups, so that ctest -j spreads the suite's longest executable over the cores.
+add_test(NAME aeroelastic.tests COMMAND test_aeroelastic "~[trim]~[examples]")
+add_test(NAME aeroelastic.trim COMMAND test_aeroelastic "[trim]")
+add_test(NAME aeroelastic.examples COMMAND test_aeroelastic "[examples]")
 
 # The loads engineers read (acp_loads, rotor_loads, rotor_harmonics, blade_loads) and the disk-map plot.
 rotorkit_add_test_executable(test_aero_output test_aero_output.cpp)

@@ -487,7 +487,7 @@ TEST_CASE("forward flight with cyclic pitch through a swashplate: the periodic s
   }
 }
 
-TEST_CASE("wind-tunnel trim of a rigid articulated rotor to CT/sigma with zero first-harmonic flapping: controls against the closed form") {
+TEST_CASE("wind-tunnel trim of a rigid articulated rotor to CT/sigma with zero first-harmonic flapping: controls against the closed form", "[trim]") {
   // Johnson, Helicopter Theory (1980), sec. 5.4-5.5, rigid blade, e = 0, nu = 1, uniform inflow
   // lambda, linear twist, no tip loss, small angles, reverse flow neglected:
   //   CT/(sigma a) = 1/2 [theta0 (1/3 + mu^2/2) + theta_tw (1 + mu^2)/4 + mu theta1s / 2 - lambda/2],
@@ -567,7 +567,7 @@ TEST_CASE("wind-tunnel trim of a rigid articulated rotor to CT/sigma with zero f
   }
 }
 
-TEST_CASE("trim: bad input and failures say what is wrong (the targets' residuals and the last controls)") {
+TEST_CASE("trim: bad input and failures say what is wrong (the targets' residuals and the last controls)", "[trim]") {
   Session s;
   auto message = [&](const std::string& trim) {
     FlapRotor r;
@@ -804,7 +804,7 @@ TEST_CASE("Caradonna-Tung hover: CT with uniform momentum and with Peters-He inf
   CHECK(std::abs(peters_he / 0.00459 - 1) < 0.3);
 }
 
-TEST_CASE("examples/hover_rotor, forward_flight_rotor and wind_tunnel_trim run; hover CT and CP beside blade-element momentum theory, 4P hub loads, trim residuals") {
+TEST_CASE("examples/hover_rotor, forward_flight_rotor and wind_tunnel_trim run; hover CT and CP beside blade-element momentum theory, 4P hub loads, trim residuals", "[examples]") {
   // hover_rotor: 4 rigid articulated blades from 20 % radius, linear twist. The closed form of
   // the first test with a root cutout r0 = 0.2 (Johnson sec. 2.4.1: the integrals from r0),
   //   CT = (sigma a / 2)[theta_0 (1 - r0^3)/3 + theta_tw (1 - r0^4)/4 - lambda (1 - r0^2)/2],
