@@ -1,6 +1,7 @@
 // Uniform momentum inflow: actuator-disk (Glauert) induced inflow for hover, climb, descent and
 // forward flight, with an optional static linear variation over the disk (Drees, or the
 // Pitt–Peters static gains).
+#include <atomic>
 #include <cmath>
 #include <numbers>
 
@@ -32,20 +33,17 @@ class UniformMomentum final : public rk::Inflow {
  private:
   // The mean induced inflow and its first-harmonic gradients for one flight condition and thrust.
   struct Disk {
-    const UniformMomentum* model = nullptr;  // with its parameters: a later model may reuse the address
-    std::string variation;
-    double kappa = 0.0, ct = 0.0, mu = 0.0, mu_z = 0.0;
+    unsigned long model = 0;  // the instance's id (an address could be reused by a later model)
+    double ct = 0.0, mu = 0.0, mu_z = 0.0;
     double li = 0.0, kx = 0.0, ky = 0.0;
   };
   // A coupled rotor asks for the inflow at every ACP with the same loads: the last disk solved on
   // this thread is kept (a memo of a pure function, so results do not depend on call order).
   const Disk& disk(const rk::RotorCondition& c, const rk::RotorLoads& l) const {
     thread_local Disk last;
-    if (last.model == this && last.kappa == kappa_ && last.variation == variation_ && last.ct == l.ct && last.mu == c.mu &&
-        last.mu_z == c.mu_z)
-      return last;
+    if (last.model == id_ && last.ct == l.ct && last.mu == c.mu && last.mu_z == c.mu_z) return last;
     Disk d;
-    d.model = this, d.variation = variation_, d.kappa = kappa_, d.ct = l.ct, d.mu = c.mu, d.mu_z = c.mu_z;
+    d.model = id_, d.ct = l.ct, d.mu = c.mu, d.mu_z = c.mu_z;
     d.li = kappa_ * rk::momentum::glauert_induced_inflow(l.ct, c.mu, c.mu_z);
     if (variation_ != "none") {
       const double chi = rk::momentum::wake_skew(c.mu, c.mu_z + d.li);
@@ -65,6 +63,11 @@ class UniformMomentum final : public rk::Inflow {
  private:
   std::string variation_;
   double kappa_;
+  const unsigned long id_ = next_id();
+  static unsigned long next_id() {
+    static std::atomic<unsigned long> n{0};
+    return ++n;
+  }
 };
 
 }  // namespace

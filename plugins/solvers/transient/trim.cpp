@@ -28,24 +28,21 @@
 
 namespace {
 
-// A rotor quantity's period mean (RotorAeroLoads), by name.
-const std::vector<std::string>& rotor_quantities() {
-  static const std::vector<std::string> q = {"thrust", "h_force", "y_force", "roll", "pitch", "torque", "power", "ct", "cq", "cp", "ct_sigma"};
-  return q;
-}
+// The rotor quantities a target may name, and where RotorAeroLoads keeps each.
+struct RotorQuantity {
+  const char* name;
+  double rk::RotorAeroLoads::*field;
+};
+constexpr RotorQuantity rotor_quantities[] = {
+    {"thrust", &rk::RotorAeroLoads::thrust}, {"h_force", &rk::RotorAeroLoads::h_force}, {"y_force", &rk::RotorAeroLoads::y_force},
+    {"roll", &rk::RotorAeroLoads::roll},     {"pitch", &rk::RotorAeroLoads::pitch},     {"torque", &rk::RotorAeroLoads::torque},
+    {"power", &rk::RotorAeroLoads::power},   {"ct", &rk::RotorAeroLoads::ct},           {"cq", &rk::RotorAeroLoads::cq},
+    {"cp", &rk::RotorAeroLoads::cp},         {"ct_sigma", &rk::RotorAeroLoads::ct_sigma}};
 
-double rotor_quantity(const rk::RotorAeroLoads& r, const std::string& q) {
-  if (q == "thrust") return r.thrust;
-  if (q == "h_force") return r.h_force;
-  if (q == "y_force") return r.y_force;
-  if (q == "roll") return r.roll;
-  if (q == "pitch") return r.pitch;
-  if (q == "torque") return r.torque;
-  if (q == "power") return r.power;
-  if (q == "ct") return r.ct;
-  if (q == "cq") return r.cq;
-  if (q == "cp") return r.cp;
-  return r.ct_sigma;
+const RotorQuantity* rotor_quantity(const std::string& name) {
+  for (const auto& q : rotor_quantities)
+    if (name == q.name) return &q;
+  return nullptr;
 }
 
 // "ct_sigma" (a rotor quantity) or "flap_b1.ry:1c" (a DOF's harmonic: 0, 1c, 1s, 2c, ...).
@@ -62,9 +59,12 @@ Target parse_target(const std::string& text, double value) {
   Target t{text, text, false, 0, false, value};
   const auto colon = text.rfind(':');
   if (colon == std::string::npos) {
-    if (std::find(rotor_quantities().begin(), rotor_quantities().end(), text) == rotor_quantities().end())
+    if (!rotor_quantity(text)) {
+      std::vector<std::string> names;
+      for (const auto& q : rotor_quantities) names.push_back(q.name);
       throw rk::Error(fmt::format("trim target '{}' is neither a rotor quantity ({}) nor a DOF harmonic such as \"flap_b1.ry:1c\"", text,
-                                  fmt::join(rotor_quantities(), ", ")));
+                                  fmt::join(names, ", ")));
+    }
     return t;
   }
   t.harmonic = true, t.quantity = text.substr(0, colon);
@@ -158,60 +158,48 @@ class Trim final : public rk::Analysis {
     const double limit = p_.real("step_limit"), tol = p_.real("tolerance");
     const long max_it = p_.integer("max_iterations");
     const bool broyden = p_.text("update") == "broyden";
-    // A periodic solution that fails at some controls ends the trim; the iterations so far stay.
-    auto evaluate_or_stop = [&](const Eigen::VectorXd& v, const rk::SystemState& from, bool first) {
-      try {
-        return evaluate(base, v, from, first);
-      } catch (const rk::SolverError&) {
-        ctx.output().write_table(history);
-        throw;
-      }
-    };
-    Evaluation at = evaluate_or_stop(full(u), ctx.state(), true);
-    Eigen::MatrixXd J;
-    bool fresh = false;
-    for (long it = 1;; ++it) {
-      const Eigen::VectorXd r = at.y - target;
-      if (J.size() == 0 || !broyden) {
-        try {
-          J = sensitivities(base, full, u, at), fresh = true;
-        } catch (const rk::SolverError&) {
-          ctx.output().write_table(history);
-          throw;
+    // Every failure (no periodic solution at some controls, a singular sensitivity matrix, no
+    // convergence) keeps the iterations so far in trim_history.csv.
+    Evaluation at;
+    try {
+      at = evaluate(base, full(u), ctx.state(), true);
+      Eigen::MatrixXd J;
+      bool fresh = false;
+      for (long it = 1;; ++it) {
+        const Eigen::VectorXd r = at.y - target;
+        if (J.size() == 0 || !broyden) J = sensitivities(base, full, u, at), fresh = true;
+        const Eigen::FullPivLU<Eigen::MatrixXd> lu(J);
+        Eigen::VectorXd du = -lu.solve(r);
+        if (!du.allFinite() || lu.rank() < m) {
+          history_row(history, it, u, at, r, NAN);
+          throw rk::SolverError(fmt::format("trim: the targets do not move independently with the controls (sensitivity matrix of rank {} "
+                                            "for {} controls); {}",
+                                            lu.rank(), m, describe(controls, moved, u, r)));
         }
+        const double correction = du.cwiseAbs().maxCoeff();
+        history_row(history, it, u, at, r, correction);
+        ctx.progress(fmt::format("trim: iteration {}, correction {:.3e} rad, {}", it, correction, describe(controls, moved, u, r)));
+        if (correction <= tol) break;
+        if (it >= max_it)
+          throw rk::SolverError(fmt::format("trim did not converge in {} iterations (last correction {:.3e} rad, tolerance {:.1e}): {}", max_it,
+                                            correction, tol, describe(controls, moved, u, r)));
+        if (correction > limit) du *= limit / correction;
+        const Eigen::VectorXd u_next = u + du;
+        Evaluation next = evaluate(base, full(u_next), at.state, false);
+        if (broyden) {
+          // Broyden's rank-one update; a residual that does not fall asks for a new matrix.
+          J += (next.y - at.y - J * du) * du.transpose() / du.squaredNorm();
+          if (!fresh && (next.y - target).norm() >= r.norm()) J.resize(0, 0);
+          fresh = false;
+        }
+        u = u_next, at = std::move(next);
       }
-      Eigen::VectorXd du = -J.fullPivLu().solve(r);
-      if (!du.allFinite() || J.fullPivLu().rank() < m) {
-        history_row(history, it, u, at, r, NAN);
-        ctx.output().write_table(history);
-        throw rk::SolverError(fmt::format("trim: the targets do not move independently with the controls (sensitivity matrix of rank {} "
-                                          "for {} controls); {}",
-                                          J.fullPivLu().rank(), m, describe(controls, moved, u, r)));
-      }
-      const double correction = du.cwiseAbs().maxCoeff();
-      history_row(history, it, u, at, r, correction);
-      ctx.progress(fmt::format("trim: iteration {}, correction {:.3e} rad, {}", it, correction, describe(controls, moved, u, r)));
-      if (correction <= tol) break;
-      if (it >= max_it) {
-        ctx.output().write_table(history);
-        throw rk::SolverError(fmt::format("trim did not converge in {} iterations (last correction {:.3e} rad, tolerance {:.1e}): {}", max_it,
-                                          correction, tol, describe(controls, moved, u, r)));
-      }
-      if (correction > limit) du *= limit / correction;
-      const Eigen::VectorXd u_next = u + du;
-      Evaluation next = evaluate_or_stop(full(u_next), at.state, false);
-      const Eigen::VectorXd r_next = next.y - target;
-      if (broyden) {
-        // Broyden's rank-one update; a residual that does not fall asks for a new matrix.
-        const Eigen::VectorXd dy = next.y - at.y;
-        J += (dy - J * du) * du.transpose() / du.squaredNorm();
-        if (!fresh && r_next.norm() >= r.norm()) J.resize(0, 0);
-        fresh = false;
-      }
-      u = u_next, at = std::move(next);
+    } catch (const rk::SolverError&) {
+      ctx.output().write_table(history);
+      throw;
     }
     ctx.output().write_table(history);
-    ctx.output().write_table(result(base, controls, moved, u, at, target));
+    ctx.output().write_table(result(controls, moved, u, at, target));
     // The trimmed state: the controls stay set, and `periodic` writes its outputs there.
     ctx.set_controls(full(u));
     ctx.state() = at.state;
@@ -261,11 +249,7 @@ class Trim final : public rk::Analysis {
         rk::RotorAeroLoads& a = e.rotors[i];
         const rk::RotorAeroLoads& b = loads.rotors[i];
         a.name = b.name, a.solidity = b.solidity;
-        for (double rk::RotorAeroLoads::*f : {&rk::RotorAeroLoads::thrust, &rk::RotorAeroLoads::h_force, &rk::RotorAeroLoads::y_force,
-                                              &rk::RotorAeroLoads::roll, &rk::RotorAeroLoads::pitch, &rk::RotorAeroLoads::torque,
-                                              &rk::RotorAeroLoads::power, &rk::RotorAeroLoads::ct, &rk::RotorAeroLoads::cq,
-                                              &rk::RotorAeroLoads::cp, &rk::RotorAeroLoads::ct_sigma})
-          a.*f += b.*f / static_cast<double>(N);
+        for (const auto& q : rotor_quantities) a.*q.field += b.*q.field / static_cast<double>(N);
       }
     }
     const double omega = 2 * std::numbers::pi / period;
@@ -281,21 +265,20 @@ class Trim final : public rk::Analysis {
         const rk::Harmonic a = rk::harmonic(t, x, N, tg.order, omega);
         e.y[static_cast<Eigen::Index>(i)] = tg.sine ? a.sine : a.cosine;
       } else {
-        e.y[static_cast<Eigen::Index>(i)] = rotor_quantity(rotor_of(e, *sys), tg.quantity);
+        e.y[static_cast<Eigen::Index>(i)] = rotor_of(e).*rotor_quantity(tg.quantity)->field;
       }
     }
     return e;
   }
 
   // The rotor the rotor targets refer to: `rotor`, or the model's only rotor with airloads.
-  const rk::RotorAeroLoads& rotor_of(const Evaluation& e, const rk::System& sys) const {
+  const rk::RotorAeroLoads& rotor_of(const Evaluation& e) const {
     const std::string& name = p_.text("rotor");
     if (e.rotors.empty()) throw rk::Error("trim: a rotor target needs a rotor with airloads ([[subsystems.aero]] with an airloads model)");
     if (name.empty()) {
       if (e.rotors.size() > 1) throw rk::Error("trim: the model has several rotors with airloads; name the one the targets refer to (rotor)");
       return e.rotors.front();
     }
-    (void)sys;
     for (const auto& r : e.rotors)
       if (r.name == name) return r;
     throw rk::Error(fmt::format("trim: rotor '{}' has no airloads", name));
@@ -338,7 +321,7 @@ class Trim final : public rk::Analysis {
     tab.add(std::move(row));
   }
 
-  rk::Table result(const rk::System& base, const std::vector<rk::ControlInfo>& controls, const std::vector<int>& moved,
+  rk::Table result(const std::vector<rk::ControlInfo>& controls, const std::vector<int>& moved,
                    const Eigen::VectorXd& u, const Evaluation& at, const Eigen::VectorXd& target) const {
     rk::Table tab{"trim", {"quantity", "value", "target", "residual"}, {}};
     for (std::size_t j = 0; j < moved.size(); ++j)
@@ -347,9 +330,8 @@ class Trim final : public rk::Analysis {
       const auto k = static_cast<Eigen::Index>(i);
       tab.add({"target " + targets_[i].text, at.y[k], target[k], at.y[k] - target[k]});
     }
-    (void)base;
     for (const auto& r : at.rotors)
-      for (const auto& q : rotor_quantities()) tab.add({r.name + " " + q, rotor_quantity(r, q), std::string(), std::string()});
+      for (const auto& q : rotor_quantities) tab.add({r.name + " " + q.name, r.*q.field, std::string(), std::string()});
     return tab;
   }
 
