@@ -860,3 +860,87 @@ TEST_CASE("examples/hover_rotor, forward_flight_rotor and wind_tunnel_trim run; 
   WARN(fmt::format("examples/wind_tunnel_trim: {} trim iterations", history.rows.size()));
   CHECK(history.rows.size() <= 6);
 }
+
+TEST_CASE("initial_trim on the articulated rotor: controls beside the closed form, initial_trim.csv, bad input", "[trim]") {
+  // The estimate of the FlapRotor (one blade, e = 0, gamma = 8, prescribed lambda = 0.03,
+  // pitch through the swashplate) from what the model gives: the strips (40 segments), lift
+  // slope and cd0 of simple_airloads, the flap inertia and frequency of flap_b1.ry, and how the
+  // three controls set the pitch. With reverse_flow = false it is the closed form's theory
+  // (Johnson ch. 5, as in the trim test above) but for the midpoint rule over the 40 segments:
+  // allowed 0.1 % of theta0 on each control (measured below). With reverse flow (the default)
+  // the estimate moves away from the closed form toward the trimmed model (docs/validation/trim.md).
+  Session s;
+  const double mu = 0.2, lambda = 0.03, target = 0.07, tw = -6.0 * pi / 180;
+  FlapRotor r;
+  r.gamma = 8.0, r.theta0 = 11.0 * pi / 180, r.theta_tw = tw, r.mu = mu, r.swashplate = true;
+  r.inflow = fmt::format("type = \"prescribed_inflow\", lambda_0 = {}", lambda);
+  auto estimate = [&](const std::string& extra, const std::string& thrust = "ct_sigma") {
+    r.analyses = "[[analyses]]\ntype = \"initial_trim\"\ntargets = [\"" + thrust + "\", \"flap_b1.ry:1c\", \"flap_b1.ry:1s\"]\nvalues = [0.07, 0.0, 0.0]\n" + extra;
+    return rk::testing::read_csv(s.run(r.toml(), "initial_trim") / "initial_trim.csv");
+  };
+  auto value = [&](const rk::testing::Csv& t, const std::string& q) {
+    for (std::size_t row = 0; row < t.rows.size(); ++row)
+      if (t.text(row, "quantity") == q) return t.number(row, "value");
+    FAIL("initial_trim.csv has no row " << q);
+    return 0.0;
+  };
+  const double a = r.a, D = 1 + 1.5 * mu * mu, c1 = 0.75 * (tw - lambda), A = 2 * target / a;
+  const double t0 = (A - tw * (1 + mu * mu) / 4 + (4.0 / 3) * mu * mu * c1 / D + lambda / 2) / (1.0 / 3 + mu * mu / 2 - (4.0 / 3) * mu * mu / D);
+  const double t1s = -(8.0 / 3) * mu * (t0 + c1) / D;
+  const double beta0 = r.gamma / 2 * (t0 * (1 + mu * mu) / 4 + tw * (0.2 + mu * mu / 6) + mu * t1s / 3 - lambda / 3);
+  const double t1c = (4.0 / 3) * mu * beta0 / (1 + mu * mu / 2);
+  constexpr double deg = 180 / pi;
+  for (bool reverse : {false, true}) {
+    const auto t = estimate(reverse ? "" : "reverse_flow = false\n");
+    const double got0 = r.theta0 + value(t, "control collective"), got1c = value(t, "control cyclic_cos"), got1s = value(t, "control cyclic_sin");
+    WARN(fmt::format("initial_trim mu = {}{}: theta0 {:.4f} deg (closed form {:.4f}), theta1c {:.4f} ({:.4f}), theta1s {:.4f} ({:.4f}); "
+                     "Lock number {:.6f}, nu {:.6f}, CT/sigma {:.6f}",
+                     mu, reverse ? ", reverse flow" : "", got0 * deg, t0 * deg, got1c * deg, t1c * deg, got1s * deg, t1s * deg,
+                     value(t, "lock_number"), value(t, "flap_frequency"), value(t, "ct_sigma")));
+    CHECK(value(t, "lock_number") == Approx(r.gamma).epsilon(1e-9));  // the flap DOF's mass is I_b = m R^3 / 3
+    CHECK(value(t, "flap_frequency") == Approx(1.0).epsilon(1e-9));   // e = 0, no spring: centrifugal stiffness I_b Omega^2
+    CHECK(value(t, "ct_sigma") == Approx(target).epsilon(1e-9));
+    if (!reverse) {
+      CHECK(std::abs(got0 - t0) <= 1e-3 * t0);
+      CHECK(std::abs(got1c - t1c) <= 1e-3 * t0);
+      CHECK(std::abs(got1s - t1s) <= 1e-3 * t0);
+    }
+  }
+  // A target the estimate does not model: one sentence.
+  std::string m = "no error";
+  try {
+    estimate("", "h_force");
+  } catch (const std::exception& e) {
+    m = e.what();
+  }
+  INFO(m);
+  CHECK(m.find("does not model the target 'h_force'") != std::string::npos);
+}
+
+TEST_CASE("trim from the initial estimate: the articulated rotor trims in at most 6 iterations for mu = 0 to 0.35", "[trim]") {
+  // The FlapRotor (one blade, e = 0, gamma = 8, twist -6 deg, collective and cyclic through the
+  // swashplate) with uniform momentum inflow, trimmed to CT/sigma = 0.07 and zero first-harmonic
+  // flapping from the estimate (start = "estimate", the default). Small on purpose (it runs
+  // under the sanitizers): 10 segments, 10 deg azimuth steps, periodicity 1e-7.
+  Session s;
+  for (double mu : {0.0, 0.1, 0.2, 0.3, 0.35}) {
+    FlapRotor r;
+    r.gamma = 8.0, r.theta0 = 11.0 * pi / 180, r.theta_tw = -6.0 * pi / 180, r.mu = mu, r.swashplate = true, r.segments = 10;
+    r.inflow = "type = \"uniform_momentum\"";
+    r.analyses =
+        "[[analyses]]\ntype = \"trim\"\ntargets = [\"ct_sigma\", \"flap_b1.ry:1c\", \"flap_b1.ry:1s\"]\nvalues = [0.07, 0.0, 0.0]\n"
+        "azimuth_step_deg = 10.0\nperiodicity_tolerance = 1e-7\nmax_periods = 40\noutputs = [\"flap_b1.ry\"]\nplots = false\n";
+    const auto out = s.run(r.toml(), "trim_estimate");
+    const auto h = rk::testing::read_csv(out / "trim_history.csv");
+    const long iterations = static_cast<long>(h.rows.size());
+    const double first = std::max({std::abs(h.number(0, "residual ct_sigma")) / 0.07, std::abs(h.number(0, "residual flap_b1.ry:1c")),
+                                   std::abs(h.number(0, "residual flap_b1.ry:1s"))});
+    WARN(fmt::format("trim from the estimate, mu = {}: {} iterations; first residuals CT/sigma {:+.2e} (relative), beta1c {:+.2e}, beta1s {:+.2e} rad; "
+                     "estimate [{:.5f}, {:.5f}, {:.5f}], trimmed [{:.5f}, {:.5f}, {:.5f}] rad",
+                     mu, iterations, h.number(0, "residual ct_sigma") / 0.07, h.number(0, "residual flap_b1.ry:1c"), h.number(0, "residual flap_b1.ry:1s"),
+                     h.number(0, "collective"), h.number(0, "cyclic_cos"), h.number(0, "cyclic_sin"), h.number(h.rows.size() - 1, "collective"),
+                     h.number(h.rows.size() - 1, "cyclic_cos"), h.number(h.rows.size() - 1, "cyclic_sin")));
+    CHECK(first < 0.05);
+    CHECK(iterations <= 6);
+  }
+}

@@ -23,65 +23,18 @@
 #include <rotorkit/analysis.hpp>
 #include <rotorkit/harmonics.hpp>
 #include <rotorkit/plugin.hpp>
+#include <spdlog/spdlog.h>
 
+#include "initial_trim.hpp"
 #include "periodic.hpp"
+#include "trim_targets.hpp"
 
 namespace {
 
-// The rotor quantities a target may name, and where RotorAeroLoads keeps each.
-struct RotorQuantity {
-  const char* name;
-  double rk::RotorAeroLoads::*field;
-};
-constexpr RotorQuantity rotor_quantities[] = {
-    {"thrust", &rk::RotorAeroLoads::thrust}, {"h_force", &rk::RotorAeroLoads::h_force}, {"y_force", &rk::RotorAeroLoads::y_force},
-    {"roll", &rk::RotorAeroLoads::roll},     {"pitch", &rk::RotorAeroLoads::pitch},     {"torque", &rk::RotorAeroLoads::torque},
-    {"power", &rk::RotorAeroLoads::power},   {"ct", &rk::RotorAeroLoads::ct},           {"cq", &rk::RotorAeroLoads::cq},
-    {"cp", &rk::RotorAeroLoads::cp},         {"ct_sigma", &rk::RotorAeroLoads::ct_sigma}};
-
-const RotorQuantity* rotor_quantity(const std::string& name) {
-  for (const auto& q : rotor_quantities)
-    if (name == q.name) return &q;
-  return nullptr;
-}
-
-// "ct_sigma" (a rotor quantity) or "flap_b1.ry:1c" (a DOF's harmonic: 0, 1c, 1s, 2c, ...).
-struct Target {
-  std::string text;
-  std::string quantity;  // rotor quantity, or the DOF label
-  bool harmonic = false;
-  int order = 0;
-  bool sine = false;
-  double value = 0.0;
-};
-
-Target parse_target(const std::string& text, double value) {
-  Target t{text, text, false, 0, false, value};
-  const auto colon = text.rfind(':');
-  if (colon == std::string::npos) {
-    if (!rotor_quantity(text)) {
-      std::vector<std::string> names;
-      for (const auto& q : rotor_quantities) names.push_back(q.name);
-      throw rk::Error(fmt::format("trim target '{}' is neither a rotor quantity ({}) nor a DOF harmonic such as \"flap_b1.ry:1c\"", text,
-                                  fmt::join(names, ", ")));
-    }
-    return t;
-  }
-  t.harmonic = true, t.quantity = text.substr(0, colon);
-  const std::string h = text.substr(colon + 1);
-  std::size_t used = 0;
-  int n = -1;
-  try {
-    n = std::stoi(h, &used);
-  } catch (const std::exception&) {
-    n = -1;
-  }
-  const std::string rest = used < h.size() ? h.substr(used) : "";
-  if (n < 0 || t.quantity.empty() || (n == 0 && !rest.empty()) || (n > 0 && rest != "c" && rest != "s"))
-    throw rk::Error(fmt::format("trim target '{}': expected a DOF and a harmonic after ':' (0, 1c, 1s, 2c, ...)", text));
-  t.order = n, t.sine = rest == "s";
-  return t;
-}
+using rk_time::parse_target;
+using rk_time::rotor_quantities;
+using rk_time::rotor_quantity;
+using rk_time::Target;
 
 class Trim final : public rk::Analysis {
  public:
@@ -101,6 +54,10 @@ class Trim final : public rk::Analysis {
                                 "or newton (differenced every iteration)")
                  .one_of({"broyden", "newton"})
                  .def(std::string("broyden")),
+             rk::text("start", "first controls: estimate (initial_trim's estimate from the model, with its defaults; the model's controls when it "
+                               "cannot be made) or model (the controls' values)")
+                 .one_of({"estimate", "model"})
+                 .def(std::string("estimate")),
          })
       p.push_back(q);
     return p;
@@ -121,20 +78,7 @@ class Trim final : public rk::Analysis {
     const rk::System& base = ctx.system();
     const auto controls = base.controls();
     // The trimmed controls (indices into the model's).
-    std::vector<int> moved;
-    const auto chosen = p_.texts("controls");
-    if (chosen.empty()) {
-      for (std::size_t i = 0; i < controls.size(); ++i) moved.push_back(static_cast<int>(i));
-    } else {
-      for (const auto& name : chosen) {
-        auto it = std::find_if(controls.begin(), controls.end(), [&](const rk::ControlInfo& c) { return c.name == name; });
-        if (it == controls.end()) throw rk::Error(fmt::format("trim control '{}' is not one of the model's [[controls]]", name));
-        moved.push_back(static_cast<int>(it - controls.begin()));
-      }
-    }
-    if (moved.empty()) throw rk::Error("trim needs [[controls]] to move; the model has none");
-    if (moved.size() != targets_.size())
-      throw rk::Error(fmt::format("trim moves {} controls to meet {} targets; give as many targets as controls", moved.size(), targets_.size()));
+    const std::vector<int> moved = rk_time::moved_controls(controls, p_.texts("controls"), targets_.size(), "trim", "move");
     for (const auto& t : targets_)
       if (t.harmonic) dof_of(base, t);
     const int m = static_cast<int>(moved.size());
@@ -147,6 +91,7 @@ class Trim final : public rk::Analysis {
     };
     Eigen::VectorXd u(m), target(m);
     for (int j = 0; j < m; ++j) u[j] = all[moved[static_cast<std::size_t>(j)]], target[j] = targets_[static_cast<std::size_t>(j)].value;
+    if (p_.text("start") == "estimate") start_from_estimate(ctx, base, moved, u);
 
     rk::Table history{"trim_history", {"iteration"}, {}};
     for (int j : moved) history.columns.push_back(controls[static_cast<std::size_t>(j)].name);
@@ -213,6 +158,20 @@ class Trim final : public rk::Analysis {
     long periods = 0;
     std::vector<rk::RotorAeroLoads> rotors;  // period means of each rotor's loads
   };
+
+  // The initial trim estimate (initial_trim.cpp) as the first controls; where the model does not
+  // give what it needs (or it fails), the model's controls, said in the log.
+  void start_from_estimate(rk::AnalysisContext& ctx, const rk::System& base, const std::vector<int>& moved, Eigen::VectorXd& u) const {
+    try {
+      const rk_time::TrimEstimate est = rk_time::estimate_trim(base, rk::Params::from(rk_time::estimate_params(), {}), moved, targets_, p_.text("rotor"));
+      for (const auto& n : est.notes) spdlog::debug("trim: estimate: {}", n);
+      u = est.controls;
+      ctx.progress(fmt::format("trim: starting from the initial estimate [{:.6g}] (theta_75 {:.3f} deg, CT/sigma {:.4f})", fmt::join(u, ", "),
+                               est.theta75 * 180 / std::numbers::pi, est.response.ct / est.model.solidity));
+    } catch (const rk::Error& e) {
+      spdlog::warn("trim: starting from the model's controls, no initial estimate: {}", e.what());
+    }
+  }
 
   int dof_of(const rk::System& sys, const Target& t) const {
     const auto& labels = sys.dof_labels();
@@ -349,4 +308,5 @@ void rk_time::register_trim(rk::Registry& registry) {
   registry.add<rk::Analysis, Trim>({.name = "trim",
                                     .summary = "wind-tunnel trim: the controls for which the periodic solution meets rotor-load and flapping targets",
                                     .params = Trim::params()});
+  rk_time::register_initial_trim(registry);
 }
