@@ -5,6 +5,9 @@
 // multipliers -- are condensed out exactly before either problem (rk::linear::Condensation, rotorkit/modes.hpp), so
 // the multipliers' high-index infinite eigenvalues never reach QZ and a K that is indefinite
 // only because of multipliers becomes the constrained (definite) stiffness.
+// method = "sparse" (and "auto" from kSparseFrom DOFs): the requested modes only, by shift-invert
+// Lanczos/Arnoldi on sparse factorisations (sparse_modes.hpp), the dense path kept for small models
+// and as the cross-check.
 // Writes modes.csv (sorted by frequency) and mode_shapes.csv (normalised: dominant entry = 1).
 #include <algorithm>
 #include <cmath>
@@ -21,6 +24,8 @@
 #include <rotorkit/plugin.hpp>
 #include <spdlog/spdlog.h>
 
+#include "sparse_modes.hpp"
+
 namespace {
 
 using cd = std::complex<double>;
@@ -35,6 +40,12 @@ struct Mode {
 // the state-space analyses (floquet, mbc) use too.
 using rk::linear::Condensation;
 
+// method = "auto": the sparse path from this many independent DOFs, when the modes asked for are at
+// most a quarter of them. Measured (bench/eigen, damped, 24 modes): the dense QZ takes ~0.25 s at
+// 204 DOFs and grows as n^3, the sparse path ~0.03 s; below ~200 DOFs the dense solution (every
+// mode, including far overdamped roots, at once) costs under a quarter of a second.
+constexpr long kSparseFrom = 240;
+
 void log_condensation(const Condensation& c) {
   if (c.active())
     spdlog::debug("eigen: {} algebraic DOFs condensed, {} DOFs remain", c.algebraic_dofs().size(), c.independent().size());
@@ -46,19 +57,37 @@ class EigenAnalysis final : public rk::Analysis {
     return {
         rk::integer("modes", "1", "number of modes written (lowest frequencies first)").min(1).def(20L),
         rk::flag("damped", "solve the damped problem in state-space form (otherwise K and M only)").def(false),
+        rk::text("method", "dense: every mode by QZ / symmetric eigensolver; sparse: the requested modes only, by shift-invert Lanczos/Arnoldi on "
+                           "sparse factorisations; auto: sparse from " + std::to_string(kSparseFrom) + " DOFs when modes <= DOFs / 4")
+            .one_of({"auto", "dense", "sparse"})
+            .def(std::string("auto")),
+        rk::real("shift", "rad/s", "the modes nearest this frequency are written (undamped: omega^2 nearest shift^2; damped: lambda nearest i shift); 0: the lowest")
+            .min(0.0)
+            .def(0.0),
     };
   }
 
-  EigenAnalysis(const rk::Params& p, const rk::BuildContext&) : count_(p.integer("modes")), damped_(p.flag("damped")) {}
+  EigenAnalysis(const rk::Params& p, const rk::BuildContext&)
+      : count_(p.integer("modes")), damped_(p.flag("damped")), method_(p.text("method")), shift_(p.real("shift")) {}
 
   void run(rk::AnalysisContext& ctx) override {
     const rk::System& sys = ctx.system();
     Eigen::VectorXd R;
     rk::SystemJacobians J;
     sys.jacobians(ctx.state(), R, J);
-    const Eigen::MatrixXd K(J.K), C(J.C), M(J.M);
-    if (M.rows() == 0 || M.cwiseAbs().maxCoeff() == 0.0) throw rk::SolverError("the model has no mass: add masses or beam mass per length");
-    std::vector<Mode> modes = damped_ ? damped(sys, K, C, M) : undamped(sys, K, M);
+    if (J.M.rows() == 0 || J.M.nonZeros() == 0 || J.M.coeffs().cwiseAbs().maxCoeff() == 0.0)
+      throw rk::SolverError("the model has no mass: add masses or beam mass per length");
+    const long n = J.K.rows();
+    const bool sparse = method_ == "sparse" || (method_ == "auto" && n >= kSparseFrom && 4 * count_ <= n);
+    std::vector<Mode> modes;
+    if (sparse) {
+      modes = sparse_modes(sys, J);
+    } else {
+      const Eigen::MatrixXd K(J.K), C(J.C), M(J.M);
+      modes = damped_ ? damped(sys, K, C, M) : undamped(sys, K, M);
+      if (shift_ != 0.0) keep_nearest(modes);
+    }
+    spdlog::debug("eigen: {} path, {} DOFs", sparse ? "sparse" : "dense", n);
     std::sort(modes.begin(), modes.end(), [](const Mode& a, const Mode& b) {
       if (std::abs(a.lambda.imag() - b.lambda.imag()) > 1e-12 * std::max(1.0, std::abs(b.lambda))) return a.lambda.imag() < b.lambda.imag();
       return std::abs(a.lambda) < std::abs(b.lambda);
@@ -77,6 +106,29 @@ class EigenAnalysis final : public rk::Analysis {
       if (std::abs(m.shape[i]) > std::abs(m.shape[k])) k = i;
     m.shape /= m.shape[k];
     m.dominant = k;
+  }
+
+  // The sparse path: the count_ modes nearest the shift.
+  std::vector<Mode> sparse_modes(const rk::System& sys, const rk::SystemJacobians& J) const {
+    const rk::eigen::SparseModes found = damped_ ? rk::eigen::sparse_damped(J.K, J.C, J.M, count_, shift_, sys.dof_labels())
+                                                 : rk::eigen::sparse_undamped(J.K, J.M, count_, shift_, sys.dof_labels());
+    spdlog::debug("eigen: sparse, shift {:g}, {} operator applications", found.shift_used, found.operations);
+    std::vector<Mode> out;
+    for (std::size_t i = 0; i < found.lambda.size(); ++i) {
+      Mode m{found.lambda[i], found.shapes[i]};
+      normalise(m, found.dynamic);
+      out.push_back(std::move(m));
+    }
+    return out;
+  }
+
+  // The dense path with a shift: the count_ modes nearest it, as the sparse path selects them.
+  void keep_nearest(std::vector<Mode>& modes) const {
+    const auto distance = [&](const Mode& m) {
+      return damped_ ? std::abs(m.lambda - cd(0.0, shift_)) : std::abs(m.lambda.imag() * m.lambda.imag() - shift_ * shift_);
+    };
+    std::stable_sort(modes.begin(), modes.end(), [&](const Mode& a, const Mode& b) { return distance(a) < distance(b); });
+    if (static_cast<long>(modes.size()) > count_) modes.resize(static_cast<std::size_t>(count_));
   }
 
   std::vector<Mode> undamped(const rk::System& sys, const Eigen::MatrixXd& K_in, const Eigen::MatrixXd& M_in) const {
@@ -181,6 +233,8 @@ class EigenAnalysis final : public rk::Analysis {
 
   long count_;
   bool damped_;
+  std::string method_;
+  double shift_;
 };
 
 }  // namespace
