@@ -215,3 +215,34 @@ TEST_CASE("rotorkit airfoil: a key that does not apply to the motion type is ref
   INFO(ok.output);
   CHECK(ok.code == 0);
 }
+
+// Issue 18 (airfoilcase_unclear_noloc_292, _428): mean_deg = -1e308 ran and ended with "states
+// became non-finite at t = 0 s", naming neither file nor line. Angles, frequencies and step counts
+// are range-checked at their key, and a model whose states still blow up is named with its table.
+TEST_CASE("rotorkit airfoil: out-of-range motion and time values are refused at their line") {
+  Folder f("rotorkit-airfoil");
+  auto run = [&](const std::string& motion, const std::string& time, const std::string& model = "type = \"simple_airloads\"\n") {
+    const auto file = f.write("case.toml", "[flow]\nspeed = 40.0\n[motion]\n" + motion + "[time]\n" + time + "[[airloads]]\n" + model);
+    return rk::testing::run_command(ROTORKIT_CLI, fmt::format("-q airfoil \"{}\" -o \"{}\"", file.string(), (f.path / "out").string()));
+  };
+  struct Case {
+    const char *motion, *time, *line, *says;
+  };
+  const Case cases[] = {
+      {"type = \"pitch\"\nmean_deg = -1e308\namplitude_deg = 2.0\nreduced_frequency = 0.1\n", "cycles = 1\n", "case.toml:5:",
+       "'mean_deg' -1e+308 is out of range (expected [ -180.0 .. 180.0 ])"},
+      {"type = \"pitch\"\namplitude_deg = 2.0\nreduced_frequency = 1e300\n", "cycles = 1\n", "case.toml:6:", "'reduced_frequency'"},
+      {"type = \"pitch\"\namplitude_deg = 2.0\nfrequency = 1e300\n", "cycles = 1\n", "case.toml:6:", "is a reduced frequency of"},
+      {"type = \"plunge\"\namplitude = 1e300\nfrequency = 1.0\n", "cycles = 1\n", "case.toml:5:", "more than 100 chords"},
+      {"type = \"step\"\namplitude_deg = 2.0\n", "duration = 1.0\ndt = 1e-320\n", "case.toml:6:", "steps; at most 1e+07 are run"},
+      {"type = \"pitch\"\namplitude_deg = 2.0\nfrequency = 1.0\n", "cycles = 1000000000000\n", "case.toml:7:", "steps; at most 1e+07 are run"},
+      {"type = \"ramp\"\nramp_rate_deg = 1e300\n", "duration = 1.0\ndt = 0.01\n", "case.toml:5:", "at most 1e6 deg is accepted"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run(c.motion, c.time);
+    INFO(c.motion << c.time);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.output, Catch::Contains(c.line) && Catch::Contains(c.says));
+  }
+  CHECK_FALSE(std::filesystem::exists(f.path / "out"));
+}

@@ -50,15 +50,16 @@ const ParamList& flow_spec() {
 const ParamList& motion_spec() {
   static const ParamList s = {
       text("type", "prescribed motion").one_of({"pitch", "plunge", "step", "ramp"}),
-      real("mean_deg", "deg", "mean (pitch, plunge), initial (step, ramp) pitch angle").def(0.0),
-      real("amplitude_deg", "deg", "pitch amplitude (pitch) or step size (step)").def(0.0),
-      real("amplitude", "m", "plunge amplitude (plunge)").def(0.0),
-      real("frequency", "Hz", "oscillation frequency (or give reduced_frequency)").non_negative().def(0.0),
-      real("reduced_frequency", "1", "k = omega c / (2 U), used when frequency is 0").non_negative().def(0.0),
-      real("ramp_rate_deg", "deg/s", "pitch rate of a ramp").def(0.0),
+      real("mean_deg", "deg", "mean (pitch, plunge), initial (step, ramp) pitch angle").min(-180.0).max(180.0).def(0.0),
+      real("amplitude_deg", "deg", "pitch amplitude (pitch) or step size (step)").min(-180.0).max(180.0).def(0.0),
+      real("amplitude", "m", "plunge amplitude (plunge), at most 100 chords").def(0.0),
+      real("frequency", "Hz", "oscillation frequency (or give reduced_frequency); the reduced frequency it gives must not exceed 100").non_negative().def(0.0),
+      real("reduced_frequency", "1", "k = omega c / (2 U), used when frequency is 0").non_negative().max(100.0).def(0.0),
+      real("ramp_rate_deg", "deg/s", "pitch rate of a ramp; the ramp must stay within 1e6 deg over the duration").def(0.0),
       real("filter_reduced_frequency", "1",
            "first-order low-pass filter of the motion seen by the models, cut-off k_c = omega_c c / (2 U) (OpenFAST UA's filtCutOff); 0: no filter")
           .non_negative()
+          .max(100.0)
           .def(0.0),
   };
   return s;
@@ -220,14 +221,39 @@ int airfoil(const std::vector<std::string>& args, const Options& o) {
   m.ramp = mot.real("ramp_rate_deg") * pi / 180;
   m.omega = mot.real("frequency") > 0 ? 2 * pi * mot.real("frequency") : mot.real("reduced_frequency") * 2 * U / c;
   m.omega_c = mot.real("filter_reduced_frequency") * 2 * U / c;
+  // Relations between values (each refused at the key that breaks it, or at its table).
+  auto at_key = [](const toml::table& t, const char* key) -> const toml::node& {
+    const toml::node* n = t.get(key);
+    return n ? *n : static_cast<const toml::node&>(t);
+  };
+  const toml::table& time_table = root["time"].as_table() ? *root["time"].as_table() : table("motion");
+  if (std::abs(m.h_amp) > 100.0 * c)
+    r.fail(at_key(table("motion"), "amplitude"), fmt::format("[motion]: the plunge amplitude {} m is more than 100 chords ({} m)", m.h_amp, 100.0 * c));
+  if (mot.real("frequency") > 0 && m.omega * c / (2 * U) > 100.0)
+    r.fail(at_key(table("motion"), "frequency"),
+           fmt::format("[motion]: frequency {} Hz is a reduced frequency of {:.6g} at this speed and chord; at most 100 is accepted", mot.real("frequency"),
+                       m.omega * c / (2 * U)));
   double dt, duration;
+  constexpr double max_steps = 1e7;
   if (m.type == "pitch" || m.type == "plunge") {
     if (m.omega <= 0) r.fail(table("motion"), "[motion]: an oscillation needs 'frequency' or 'reduced_frequency' above 0");
+    const double n = static_cast<double>(tim.integer("cycles")) * static_cast<double>(tim.integer("steps_per_cycle"));
+    if (n > max_steps)
+      r.fail(time_table, fmt::format("[time]: {} cycles of {} steps are {:.6g} steps; at most {:.0e} are run (each is written)", tim.integer("cycles"),
+                                     tim.integer("steps_per_cycle"), n, max_steps));
     dt = 2 * pi / m.omega / static_cast<double>(tim.integer("steps_per_cycle"));
     duration = 2 * pi / m.omega * static_cast<double>(tim.integer("cycles"));
   } else {
     dt = tim.real("dt"), duration = tim.real("duration");
     if (dt <= 0 || duration <= 0) throw Error(fmt::format("{}: [time] of a {} needs 'duration' and 'dt' above 0", file, m.type));
+    const double n = duration / dt;
+    if (!(n <= max_steps))
+      r.fail(time_table, fmt::format("[time]: duration {} s at dt = {} s is {:.6g} steps; at most {:.0e} are run (each is written)", duration, dt, n,
+                                     max_steps));
+    if (m.type == "ramp" && std::abs(mot.real("ramp_rate_deg") * duration) > 1e6)
+      r.fail(at_key(table("motion"), "ramp_rate_deg"),
+             fmt::format("[motion]: a ramp of {} deg/s over {} s turns the section by {:.6g} deg; at most 1e6 deg is accepted", mot.real("ramp_rate_deg"),
+                         duration, mot.real("ramp_rate_deg") * duration));
   }
   const long steps = std::lround(duration / dt);
 
@@ -237,6 +263,7 @@ int airfoil(const std::vector<std::string>& args, const Options& o) {
   struct Model {
     std::string name;
     std::unique_ptr<Airloads> model;
+    std::string where;  // file:line:column of its [[airloads]] table
   };
   std::vector<Model> models;
   const auto* list = root["airloads"].as_array();
@@ -256,7 +283,7 @@ int airfoil(const std::vector<std::string>& args, const Options& o) {
     Params p = r.params(*t, info->decl.params, {"type", "name"}, fmt::format("airloads '{}' ({})", name, info->decl.name));
     CaseContext ctx(fs::absolute(file).parent_path(), name);
     try {
-      models.push_back({name, registry.create<Airloads>(info->decl.name, p, ctx)});
+      models.push_back({name, registry.create<Airloads>(info->decl.name, p, ctx), fmt::format("{}: airloads '{}' ({})", r.where(*t), name, info->decl.name)});
     } catch (const Error& e) {
       throw Error(fmt::format("{}: airloads '{}' ({}): {}", r.where(*t), name, info->decl.name, e.what()), e.code());
     }
@@ -288,6 +315,8 @@ int airfoil(const std::vector<std::string>& args, const Options& o) {
     for (long i = 0; i <= steps; ++i) {
       const double t = static_cast<double>(i) * dt;
       f(t, x, k1);
+      for (double v : {so.cl, so.cd, so.cm, so.cn, so.cc})
+        if (!std::isfinite(v)) throw SolverError(fmt::format("{}: the model's coefficients became non-finite at t = {} s", mod.where, t));
       std::vector<Table::Cell> row = {t, so.alpha * 180 / pi, input_at(t).theta * 180 / pi, so.cl, so.cd, so.cm, so.cn, so.cc};
       for (double v : x) row.push_back(v);
       tab.add(std::move(row));
@@ -304,7 +333,7 @@ int airfoil(const std::vector<std::string>& args, const Options& o) {
       f(t + dt, y, k4);
       for (int j = 0; j < n; ++j) x[j] += dt / 6 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
       for (double v : x)
-        if (!std::isfinite(v)) throw SolverError(fmt::format("airloads '{}' states became non-finite at t = {} s", mod.name, t));
+        if (!std::isfinite(v)) throw SolverError(fmt::format("{}: the model's states became non-finite at t = {} s", mod.where, t));
     }
     out.write_table(tab);
     loops.series.push_back(std::move(a)), cms.series.push_back(std::move(b)), hist.series.push_back(std::move(h));

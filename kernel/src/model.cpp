@@ -526,7 +526,7 @@ void AssembledModel::assemble_full(const Eigen::VectorXd& q, const Eigen::Vector
       });
     for (int a = 0; a < n; ++a) {
       if (!std::isfinite(res.residual[a]))
-        throw SolverError(fmt::format("{} returned a non-finite residual at {} (t = {} s)", inst.input->describe(),
+        throw SolverError(fmt::format("{}: {} returned a non-finite residual at {} (t = {} s)", inst.input->where.str(), inst.input->describe(),
                                       full_labels_[inst.dofs[a]], t));
       R[inst.dofs[a]] += res.residual[a];
     }

@@ -117,13 +117,13 @@ std::vector<Timing> run_pipeline(const ModelInput& input, const AssembledModel& 
     try {
       analysis->run(ctx);
     } catch (const Error& e) {
-      throw Error(fmt::format("{} failed: {}", a.describe(), e.what()), e.code());
+      throw Error(fmt::format("{}: {} failed: {}", a.where.str(), a.describe(), e.what()), e.code());
     } catch (const std::exception& e) {
-      throw Error(fmt::format("{} (plugin '{}', {}) failed: {}", a.describe(), info.plugin, info.library, e.what()),
+      throw Error(fmt::format("{}: {} (plugin '{}', {}) failed: {}", a.where.str(), a.describe(), info.plugin, info.library, e.what()),
                   ExitCode::internal_error);
     } catch (...) {
-      throw Error(fmt::format("{} (plugin '{}', {}) failed: it threw an exception that is not a std::exception", a.describe(), info.plugin,
-                              info.library),
+      throw Error(fmt::format("{}: {} (plugin '{}', {}) failed: it threw an exception that is not a std::exception", a.where.str(), a.describe(),
+                              info.plugin, info.library),
                   ExitCode::internal_error);
     }
     timings.push_back({a.name, a.type, std::chrono::duration<double>(clock::now() - ta).count()});

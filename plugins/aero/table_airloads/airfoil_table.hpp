@@ -4,6 +4,7 @@
 // in Mach, constant outside the Mach range.  Header-only so that other aero plugins (unsteady,
 // dynamic stall) reuse it without linking each other.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -75,11 +76,17 @@ struct AirfoilTable {
   std::string title;
   Table2 cl, cd, cm;
   bool has_cm = true;
-  // Scalar properties found in the file (AeroDyn UA block: alpha0, Cn1, C_nalpha, ...), by name.
-  std::vector<std::pair<std::string, double>> properties;
+  // Scalar properties found in the file (AeroDyn UA block: alpha0, Cn1, C_nalpha, ...), by name,
+  // each with the file:line it was read from; a property given as "default" is absent.
+  struct Property {
+    std::string name;
+    double value;
+    std::string where;
+  };
+  std::vector<Property> properties;
   double property(const std::string& name, double fallback) const {
-    for (const auto& [k, v] : properties)
-      if (k == name) return v;
+    for (const auto& p : properties)
+      if (p.name == name) return p.value;
     return fallback;
   }
 };
@@ -98,6 +105,19 @@ inline bool to_number(const std::string& text, double& out) {
   out = std::strtod(t.c_str(), &end);
   return end && *end == '\0' && std::isfinite(out);
 }
+
+// Text that reads as a number only beyond the range of a double ("1e400", "inf", "nan").
+inline bool overflows(const std::string& text) {
+  std::string t = trim(text);
+  if (t.empty()) return false;
+  char* end = nullptr;
+  const double v = std::strtod(t.c_str(), &end);
+  return end && *end == '\0' && !std::isfinite(v);
+}
+
+// The magnitude a table coefficient (cl, cd, cm) may have: no airfoil comes near it, and beyond it
+// the loads computed from the table (q c^2 cm, squares in the solvers) could overflow.
+inline constexpr double max_coefficient = 100.0;
 
 struct Lines {
   std::string file;
@@ -120,6 +140,12 @@ struct Lines {
   }
 };
 
+inline std::string fmt_number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 // Fixed 7-character fields of a C81 line from column `first` (0-based); at most `max` fields.
 inline std::vector<double> c81_fields(Lines& f, std::size_t index, std::size_t first, std::size_t count, const std::string& what) {
   const std::string& l = f.lines[index];
@@ -129,7 +155,8 @@ inline std::vector<double> c81_fields(Lines& f, std::size_t index, std::size_t f
     std::string field = col < l.size() ? l.substr(col, 7) : "";
     double v;
     if (!to_number(field, v))
-      f.fail(index, "column " + std::to_string(col + 1) + ": expected " + what + " in a 7-character field, found '" + trim(field) + "'");
+      f.fail(index, "column " + std::to_string(col + 1) + ": expected " + what + " in a 7-character field, found '" + trim(field) + "'" +
+                        (overflows(field) ? " (not a finite number)" : ""));
     out.push_back(v);
   }
   return out;
@@ -145,8 +172,10 @@ inline Table2 c81_block(Lines& f, int n_mach, int n_alpha, const std::string& na
     auto v = c81_fields(f, f.next - 1, 7, want, "a Mach number of the " + name + " table");
     mach.insert(mach.end(), v.begin(), v.end());
   }
-  for (std::size_t i = 1; i < mach.size(); ++i)
-    if (!(mach[i] > mach[i - 1])) f.fail(f.next - 1, "the Mach numbers of the " + name + " table must increase");
+  for (std::size_t i = 0; i < mach.size(); ++i) {
+    if (mach[i] < 0.0 || mach[i] > 10.0) f.fail(f.next - 1, "Mach number " + fmt_number(mach[i]) + " of the " + name + " table is outside 0..10");
+    if (i > 0 && !(mach[i] > mach[i - 1])) f.fail(f.next - 1, "the Mach numbers of the " + name + " table must increase");
+  }
   Table2 t;
   t.mach = mach;
   t.curves.resize(mach.size());
@@ -166,6 +195,8 @@ inline Table2 c81_block(Lines& f, int n_mach, int n_alpha, const std::string& na
       vals.insert(vals.end(), more.begin(), more.end());
     }
     for (int m = 0; m < n_mach; ++m) {
+      if (std::abs(vals[m]) > max_coefficient)
+        f.fail(f.next - 1, name + " coefficient " + fmt_number(vals[m]) + " at " + fmt_number(alpha) + " deg is outside -100..100");
       t.curves[m].x.push_back(alpha * std::numbers::pi / 180.0);
       t.curves[m].y.push_back(vals[m]);
     }
@@ -205,9 +236,57 @@ inline AirfoilTable read_c81(const std::string& path) {
   return t;
 }
 
+namespace detail {
+
+// The numeric entries of an AeroDyn airfoil file before the table and the range each must lie in
+// (AirfoilInfo v1.01 and the OpenFAST UA documentation; bounds wide enough for any airfoil, tight
+// enough that the dynamic-stall equations stay finite). "default" (quoted or not, any case) leaves
+// the model's own default where AeroDyn allows it.
+struct AerodynEntry {
+  const char* name;
+  double lo, hi;
+  bool lo_open, hi_open, whole, may_default;
+};
+
+inline const std::vector<AerodynEntry>& aerodyn_entries() {
+  static const std::vector<AerodynEntry> e = {
+      {"InterpOrd", 1, 3, false, false, true, true},     {"NonDimArea", 0, 100, true, false, false, false},
+      {"NumCoords", 0, 1e9, false, false, true, false},  {"NumTabs", 1, 1e6, false, false, true, false},
+      {"Re", 0, 1e6, true, false, false, false},         {"UserProp", -1e6, 1e6, false, false, false, false},
+      {"alpha0", -180, 180, false, false, false, true},  {"alpha1", -180, 180, false, false, false, true},
+      {"alpha2", -180, 180, false, false, false, true},  {"alphaUpper", -180, 180, false, false, false, true},
+      {"alphaLower", -180, 180, false, false, false, true}, {"eta_e", 0, 1, true, false, false, true},
+      {"C_nalpha", 0, 50, false, false, false, true},    {"T_f0", 0, 1000, true, false, false, true},
+      {"T_V0", 0, 1000, true, false, false, true},       {"T_p", 0, 1000, true, false, false, true},
+      {"T_VL", 0, 1000, true, false, false, true},       {"b1", 0, 100, true, false, false, true},
+      {"b2", 0, 100, true, false, false, true},          {"b5", 0, 100, true, false, false, true},
+      {"A1", 0, 1, true, true, false, true},             {"A2", 0, 1, true, true, false, true},
+      {"A5", 0, 1, false, false, false, true},           {"S1", -1000, 1000, false, false, false, true},
+      {"S2", -1000, 1000, false, false, false, true},    {"S3", -1000, 1000, false, false, false, true},
+      {"S4", -1000, 1000, false, false, false, true},    {"Cn1", 0, 10, false, false, false, true},
+      {"Cn2", -10, 0, false, false, false, true},        {"St_sh", 0, 1, true, false, false, true},
+      {"Cd0", 0, 2, false, false, false, true},          {"Cm0", -2, 2, false, false, false, true},
+      {"k0", -100, 100, false, false, false, true},      {"k1", -100, 100, false, false, false, true},
+      {"k2", -100, 100, false, false, false, true},      {"k3", -100, 100, false, false, false, true},
+      {"k1_hat", -100, 100, false, false, false, true},  {"x_cp_bar", 0, 0.5, false, false, false, true},
+      {"UACutout", 0, 180, false, false, false, true},   {"UACutout_delta", 0, 180, false, false, false, true},
+      {"filtCutOff", 0, 100, false, false, false, true},
+  };
+  return e;
+}
+
+inline std::string unquoted_lower(std::string t) {
+  if (t.size() >= 2 && (t.front() == '"' || t.front() == '\'') && t.back() == t.front()) t = t.substr(1, t.size() - 2);
+  for (auto& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return t;
+}
+
+}  // namespace detail
+
 // AeroDyn (OpenFAST AirfoilInfo) polar file: '!' comment lines, "value  Name  ! comment" lines,
-// NumTabs (the first table is used), the unsteady-aero constants (kept as properties), NumAlf,
-// then NumAlf rows of alpha (deg), cl, cd and optionally cm.
+// NumTabs (the first table is used), the unsteady-aero constants (kept as properties, each checked
+// against its range), NumAlf, then NumAlf rows of alpha (deg), cl, cd and optionally cm (and
+// further columns, ignored).
 inline AirfoilTable read_aerodyn(const std::string& path) {
   detail::Lines f(path);
   AirfoilTable t;
@@ -230,26 +309,55 @@ inline AirfoilTable read_aerodyn(const std::string& path) {
     double v;
     if (w[1] == "NumAlf") {
       if (!detail::to_number(w[0], v) || v < 2 || v != std::floor(v)) f.fail(i, "NumAlf must be an integer of at least 2, found '" + w[0] + "'");
+      const std::size_t after = f.lines.size() - i - 1;
+      if (v > static_cast<double>(after))
+        f.fail(i, "NumAlf is " + w[0] + " but only " + std::to_string(after) + " lines follow it, so the table cannot have that many rows");
       num_alf = static_cast<long>(v);
       ++i;
       break;
     }
-    if (detail::to_number(w[0], v)) t.properties.emplace_back(w[1], v);
+    const auto& entries = detail::aerodyn_entries();
+    auto rule = std::find_if(entries.begin(), entries.end(), [&](const detail::AerodynEntry& e) { return w[1] == e.name; });
+    if (rule != entries.end()) {
+      if (rule->may_default && detail::unquoted_lower(w[0]) == "default") continue;
+      if (!detail::to_number(w[0], v))
+        f.fail(i, w[1] + " must be a number" + std::string(rule->may_default ? " or \"default\"" : "") + ", found '" + w[0] + "'" +
+                      (detail::overflows(w[0]) ? " (not a finite number)" : ""));
+      const bool low = rule->lo_open ? !(v > rule->lo) : !(v >= rule->lo), high = rule->hi_open ? !(v < rule->hi) : !(v <= rule->hi);
+      if (low || high || (rule->whole && v != std::floor(v)))
+        f.fail(i, w[1] + " = " + w[0] + " is outside its range: " + (rule->whole ? "a whole number " : "") + (rule->lo_open ? "above " : "from ") +
+                      detail::fmt_number(rule->lo) + (rule->hi_open ? " and below " : " to ") + detail::fmt_number(rule->hi));
+      t.properties.push_back({w[1], v, f.where(i)});
+    } else if (w[1] == "InclUAdata") {
+      const std::string b = detail::unquoted_lower(w[0]);
+      if (b != "true" && b != "false" && b != "t" && b != "f") f.fail(i, "InclUAdata must be True or False, found '" + w[0] + "'");
+    } else if (detail::to_number(w[0], v)) {
+      t.properties.push_back({w[1], v, f.where(i)});
+    } else if (detail::overflows(w[0])) {
+      f.fail(i, w[1] + " = " + w[0] + " is not a finite number");
+    }
   }
   if (num_alf < 0) throw Error(path + ": no 'NumAlf' line found; is this an AeroDyn airfoil file?");
   Curve cl, cd, cm;
-  int columns = 0;
+  std::size_t columns = 0, first_row = 0;
   for (; i < f.lines.size() && static_cast<long>(cl.x.size()) < num_alf; ++i) {
     std::string l = detail::trim(f.lines[i]);
     if (l.empty() || l[0] == '!') continue;
     auto w = tokens(l);
-    if (columns == 0) columns = static_cast<int>(w.size());
-    if (w.size() < 3 || static_cast<int>(w.size()) != columns)
-      f.fail(i, "expected " + std::string(columns ? std::to_string(columns) : "3 or 4") + " numbers (alpha, cl, cd[, cm]), found " + std::to_string(w.size()));
+    if (columns == 0) {
+      if (w.size() < 3) f.fail(i, "the first table row needs 3 or 4 numbers (alpha, cl, cd[, cm]), found " + std::to_string(w.size()));
+      columns = w.size(), first_row = i;
+    } else if (w.size() != columns) {
+      f.fail(i, "expected " + std::to_string(columns) + " numbers like the first table row (line " + std::to_string(first_row + 1) + "), found " +
+                    std::to_string(w.size()));
+    }
     double v[4] = {0, 0, 0, 0};
     for (std::size_t k = 0; k < w.size() && k < 4; ++k)
-      if (!detail::to_number(w[k], v[k])) f.fail(i, "'" + w[k] + "' is not a number");
+      if (!detail::to_number(w[k], v[k])) f.fail(i, "'" + w[k] + "' is not " + (detail::overflows(w[k]) ? "a finite number" : "a number"));
     if (v[0] < -180.0 - 1e-9 || v[0] > 180.0 + 1e-9) f.fail(i, "angle of attack " + w[0] + " deg is outside -180..180");
+    static const char* names[4] = {"alpha", "cl", "cd", "cm"};
+    for (std::size_t k = 1; k < w.size() && k < 4; ++k)
+      if (std::abs(v[k]) > detail::max_coefficient) f.fail(i, std::string(names[k]) + " " + w[k] + " is outside -100..100");
     const double a = v[0] * std::numbers::pi / 180.0;
     if (!cl.x.empty() && !(a > cl.x.back())) f.fail(i, "angles of attack must increase");
     cl.x.push_back(a), cd.x.push_back(a), cm.x.push_back(a);
@@ -316,7 +424,7 @@ inline AirfoilTable inline_airfoil_table(const Params& p) {
 // The table parameters shared by every table-driven section model (one declaration, one reader).
 inline ParamList table_params() {
   return {
-      text("file", "airfoil table file (C81 or AeroDyn polar), relative to the input file; empty: use the inline table").def(std::string()),
+      file_path("file", "airfoil table file (C81 or AeroDyn polar), relative to the input file; empty: use the inline table").def(std::string()),
       text("format", "table file format; auto: AeroDyn when the file has a NumAlf line, else C81").one_of({"auto", "c81", "aerodyn"}).def(std::string("auto")),
       reals("alpha_deg", "deg", "inline table: angles of attack, increasing").def(std::vector<double>{}),
       reals("mach", "1", "inline table: Mach numbers, increasing (one row of cl, cd, cm each)").def(std::vector<double>{0.0}),

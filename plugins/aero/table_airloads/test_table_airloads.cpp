@@ -27,20 +27,52 @@ std::unique_ptr<rk::Airloads> make(rk::testing::Session& s, std::map<std::string
   return s.registry.create<rk::Airloads>("table_airloads", rk::Params::from(info.decl.params, std::move(v)), ctx);
 }
 
+// The test's files, in one temporary folder removed when the tests end.
 std::string write(const std::string& name, const std::string& text) {
-  auto p = std::filesystem::temp_directory_path() / ("rk_table_" + name);
-  std::ofstream(p) << text;
-  return p.string();
+  static const rk::testing::TempFolder folder("rotorkit-test-table");
+  return folder.write(name, text).string();
 }
 
-std::string error_of(const std::string& path) {
+
+// An AeroDyn (AirfoilInfo v1.01) file in the layout of OpenFAST's DU21_A17.dat, cut to a UA block
+// of a few constants and a four-row table; `ua` is the UA block, `numalf` and `rows` the table.
+std::string aerodyn_text(const std::string& ua, const std::string& numalf = "4", const std::string& rows = "") {
+  return "! ------------ AirfoilInfo v1.01.x Input File ----------------------------------\n"
+         "\"DEFAULT\"     InterpOrd         ! Interpolation order\n"
+         "          1   NonDimArea        ! The non-dimensional area of the airfoil\n"
+         "0    NumCoords         ! The number of coordinates in the airfoil shape file.\n"
+         "\"unused\"      BL_file           ! The file name including the boundary layer characteristics\n"
+         "          1   NumTabs           ! Number of airfoil tables in this file.\n"
+         "       0.75   Re                ! Reynolds number in millions\n"
+         "          0   UserProp          ! User property (control) setting\n"
+         "True          InclUAdata        ! Is unsteady aerodynamics data included in this table?\n" +
+         ua + "        " + numalf + "   NumAlf            ! Number of data lines in the following table\n"
+         "!    Alpha      Cl      Cd        Cm\n" +
+         (rows.empty() ? "   -180.00    0.000   0.0185   0.0000\n"
+                         "    -10.00   -0.800   0.0200  -0.0300\n"
+                         "     10.00    1.100   0.0200  -0.1000\n"
+                         "    180.00    0.000   0.0185   0.0000\n"
+                       : rows);
+}
+const std::string good_ua =
+    "       -4.2   alpha0            ! 0-lift angle of attack, depends on airfoil.\n"
+    "     6.2047   C_nalpha          ! Slope of the 2D normal force coefficient curve. (1/rad)\n"
+    "          1   A5                ! Constant of the circulatory pitch-rate moment lag\n"
+    "     1.4144   Cn1               ! Critical value of C0n at leading edge separation.\n"
+    "\"DEFAULT\"     UACutout          ! Angle of attack above which unsteady aerodynamics are disabled (deg).\n";
+
+std::string replaced(std::string s, const std::string& what, const std::string& by) { return s.replace(s.find(what), what.size(), by); }
+
+// The reader's error message for the file ("" when it reads it).
+std::string error_of(const std::string& path, rk::aero::AirfoilTable (*reader)(const std::string&) = rk::aero::read_c81) {
   try {
-    rk::aero::read_c81(path);
+    reader(path);
   } catch (const rk::Error& e) {
     return e.what();
   }
   return "";
 }
+std::string aerodyn_error(const std::string& path) { return error_of(path, rk::aero::read_aerodyn); }
 }  // namespace
 
 TEST_CASE("table_airloads passes the conformance kit") {
@@ -129,4 +161,47 @@ TEST_CASE("table_airloads refuses a file and an inline table together") {
   rk::testing::Session s;
   REQUIRE_THROWS_WITH(make(s, {{"file", std::string("naca0012_generated.c81")}, {"alpha_deg", std::vector<double>{0.0, 1.0}}}),
                       Catch::Contains("not both"));
+}
+
+// Issue 18 (hand_aerodyn_*, aerodyn_unclear_noloc_303): a non-numeric UA constant was dropped
+// silently, A5 = -1e308 was taken and the states blew up, NumAlf = 1e19 said "no NumAlf line", a
+// two-column first row said "expected 2 numbers, found 2".
+TEST_CASE("malformed AeroDyn files are refused with file and line and what is wrong") {
+  auto ok = write("ok.dat", aerodyn_text(good_ua));
+  REQUIRE(aerodyn_error(ok).empty());
+  auto t = rk::aero::read_aerodyn(ok);
+  CHECK(t.property("C_nalpha", 0.0) == 6.2047);
+  CHECK(t.property("UACutout", -1.0) == -1.0);  // "DEFAULT": the model's own default
+  CHECK(t.properties.back().where == ok + ":13");
+
+  auto text = write("text.dat", aerodyn_text("\"text\"   C_nalpha          ! Slope\n"));
+  CHECK_THAT(aerodyn_error(text), Catch::Equals(text + ":10: C_nalpha must be a number or \"default\", found '\"text\"'"));
+  auto a5 = write("a5.dat", aerodyn_text("  -1e308   A5                ! Constant\n"));
+  CHECK_THAT(aerodyn_error(a5), Catch::Equals(a5 + ":10: A5 = -1e308 is outside its range: from 0 to 1"));
+  auto inf = write("inf.dat", aerodyn_text("   1e400   T_f0              ! time constant\n"));
+  CHECK_THAT(aerodyn_error(inf), Catch::Contains(inf + ":10: T_f0 must be a number") && Catch::Contains("(not a finite number)"));
+  auto tabs = write("tabs.dat", replaced(aerodyn_text(good_ua), "          1   NumTabs", "        1.5   NumTabs"));
+  CHECK_THAT(aerodyn_error(tabs), Catch::Contains(tabs + ":6: NumTabs = 1.5 is outside its range: a whole number from 1"));
+  auto incl = write("incl.dat", replaced(aerodyn_text(good_ua), "True ", "Maybe"));
+  CHECK_THAT(aerodyn_error(incl), Catch::Equals(incl + ":9: InclUAdata must be True or False, found 'Maybe'"));
+
+  auto numalf = write("numalf.dat", aerodyn_text(good_ua, "1e19"));
+  CHECK_THAT(aerodyn_error(numalf), Catch::Equals(numalf + ":15: NumAlf is 1e19 but only 5 lines follow it, so the table cannot have that many rows"));
+  auto few = write("few.dat", aerodyn_text(good_ua, "1"));
+  CHECK_THAT(aerodyn_error(few), Catch::Contains(few + ":15: NumAlf must be an integer of at least 2, found '1'"));
+
+  auto short_row = write("short.dat", aerodyn_text(good_ua, "4", "-180.00 0.000\n -10 -0.8 0.02\n 10 1.1 0.02\n 180 0 0.0185\n"));
+  CHECK_THAT(aerodyn_error(short_row), Catch::Equals(short_row + ":17: the first table row needs 3 or 4 numbers (alpha, cl, cd[, cm]), found 2"));
+  auto later = write("later.dat", aerodyn_text(good_ua, "4", "-180 0 0.0185 0\n -10 -0.8 0.02\n 10 1.1 0.02 -0.1\n 180 0 0.0185 0\n"));
+  CHECK_THAT(aerodyn_error(later), Catch::Equals(later + ":18: expected 4 numbers like the first table row (line 17), found 3"));
+  auto huge = write("huge.dat", aerodyn_text(good_ua, "4", "-180 0 0.0185 0\n -10 -0.8 0.02 0\n 10 1e300 0.02 -0.1\n 180 0 0.0185 0\n"));
+  CHECK_THAT(aerodyn_error(huge), Catch::Equals(huge + ":19: cl 1e300 is outside -100..100"));
+}
+
+TEST_CASE("C81 Mach numbers and coefficients are range-checked") {
+  std::string head = "TEST                          " " 1 2 1 2 1 2\n";
+  auto mach = write("mach.c81", head + "        -0.30\n  -10.0-1.0000\n   10.0 1.0000\n");
+  CHECK_THAT(error_of(mach), Catch::Contains(mach + ":2: Mach number -0.3 of the lift table is outside 0..10"));
+  auto big = write("big.c81", head + "         0.300\n  -10.0-1.0000\n   10.0 1e+300\n");
+  CHECK_THAT(error_of(big), Catch::Contains(big + ":4: lift coefficient 1e+300 at 10 deg is outside -100..100"));
 }

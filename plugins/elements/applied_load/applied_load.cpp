@@ -17,10 +17,12 @@
 // not symmetric (a follower load is not conservative).
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <rotorkit/connector.hpp>
 #include <rotorkit/element.hpp>
 #include <rotorkit/plugin.hpp>
@@ -78,11 +80,19 @@ class TimeFunction {
       : kind_(p.text("time_function")), amplitude_(p.real("amplitude")), mean_(p.real("mean")),
         omega_(2 * std::numbers::pi * p.real("frequency")), phase_(p.real("phase")), t0_(p.real("start_time")),
         duration_(p.real("duration")), linear_(p.text("interpolation") == "linear") {
+    // A key that only other time functions use would be ignored: set, it is refused.
+    static const std::map<std::string, std::vector<std::string>> uses = {
+        {"constant", {}}, {"harmonic", {"amplitude", "mean", "frequency", "phase"}}, {"table", {"table", "interpolation"}},
+        {"step", {"amplitude", "start_time"}}, {"ramp", {"amplitude", "start_time", "duration"}}};
+    // (A key at its default is let through: `rotorkit export` writes every default.)
+    static const rk::Params defaults = rk::Params::from(params(), {});
+    const auto& used = uses.at(kind_);
+    for (const char* key : {"amplitude", "mean", "frequency", "phase", "start_time", "duration", "table", "interpolation"})
+      if (p.values().at(key) != defaults.values().at(key) && std::find(used.begin(), used.end(), key) == used.end())
+        throw rk::Error(fmt::format("'{}' does not apply to time_function = \"{}\"{}", key, kind_,
+                                    used.empty() ? " (g = 1)" : fmt::format(", which uses '{}'", fmt::join(used, "', '"))));
     const rk::RealMatrix& t = p.matrix("table");
-    if (kind_ != "table") {
-      if (!t.empty()) throw rk::Error("'table' is given but time_function is not \"table\"");
-      return;
-    }
+    if (kind_ != "table") return;
     if (t.size() < 2) throw rk::Error("time_function = \"table\" needs at least 2 rows [t, g] in 'table'");
     for (std::size_t i = 0; i < t.size(); ++i) {
       if (t[i].size() != 2) throw rk::Error(fmt::format("row {} of 'table' has {} entries; each row is [t, g]", i + 1, t[i].size()));

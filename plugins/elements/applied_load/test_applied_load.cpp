@@ -211,3 +211,20 @@ TEST_CASE("applied_load refuses inconsistent inputs in one sentence") {
   CHECK_THROWS_WITH(session.run(base + "[[elements]]\ntype = \"applied_load\"\nnode = \"n1\"\ntime_function = \"table\"\ntable = [[0.0, 1.0], [0.0, 2.0]]\n"),
                     Catch::Contains("must increase strictly"));
 }
+
+// Issue 18: a parameter of another time function (frequency with a step, start_time with a
+// harmonic) was silently ignored; it is refused, saying which keys the chosen function uses.
+TEST_CASE("applied_load refuses a time-function parameter that the chosen time function does not use") {
+  rk::testing::Session session;
+  const std::string base = cantilever(1, 1.0, Eigen::Vector3d::UnitX(), 1e6, 1e4, 1e4, "") +
+                           "[[elements]]\ntype = \"applied_load\"\nname = \"tip\"\nnode = \"n1\"\nforce = [0.0, 0.0, 1.0]\n";
+  CHECK_THROWS_WITH(session.run(base + "time_function = \"step\"\nfrequency = 2.0\n"),
+                    Catch::Contains("element 'tip' (applied_load)") &&
+                        Catch::Contains("'frequency' does not apply to time_function = \"step\", which uses 'amplitude', 'start_time'"));
+  CHECK_THROWS_WITH(session.run(base + "time_function = \"harmonic\"\nfrequency = 2.0\nstart_time = 1.0\n"),
+                    Catch::Contains("'start_time' does not apply to time_function = \"harmonic\""));
+  CHECK_THROWS_WITH(session.run(base + "amplitude = 2.0\n"), Catch::Contains("'amplitude' does not apply to time_function = \"constant\" (g = 1)"));
+  CHECK_THROWS_WITH(session.run(base + "time_function = \"ramp\"\ntable = [[0.0, 1.0], [1.0, 2.0]]\n"),
+                    Catch::Contains("'table' does not apply to time_function = \"ramp\""));
+  CHECK_NOTHROW(session.run(base + "time_function = \"ramp\"\namplitude = 2.0\nstart_time = 0.1\nduration = 0.5\n[[analyses]]\ntype = \"static\"\n"));
+}

@@ -55,6 +55,13 @@ bool parse_nastran_real(std::string s, double& out) {
   return end && *end == '\0' && std::isfinite(out);
 }
 
+// The largest magnitude a matrix or force entry may have: beyond it, products in the assembly and
+// the solvers (K q, squares in norms) leave the range of a double and the residual is not finite.
+constexpr double max_entry = 1e100;
+std::string too_large(double v) {
+  return fmt::format("{:g} is larger in magnitude than {:g}, the largest entry accepted (the products of the solution would overflow)", v, max_entry);
+}
+
 bool parse_integer(const std::string& s, long& out) {
   std::string t = trim(s);
   if (t.empty()) return false;
@@ -132,6 +139,7 @@ MarketMatrix read_matrix_market(const fs::path& file) {
     char* end = nullptr;
     e.value = std::strtod(words.back().c_str(), &end);
     if (!end || *end != '\0' || !std::isfinite(e.value)) fail(file, n, fmt::format("'{}' is not a finite number", words.back()));
+    if (std::abs(e.value) > max_entry) fail(file, n, too_large(e.value));
     if (m.symmetric && e.col > e.row)
       fail(file, n, fmt::format("entry ({}, {}) is above the diagonal of a matrix declared symmetric (give the lower triangle only)", e.row, e.col));
     m.entries.push_back(e);
@@ -267,6 +275,7 @@ std::map<std::string, DmigMatrix> read_dmig(const fs::path& file) {
         fail(file, f[k].line, fmt::format("DMIG '{}': row '{}' '{}' is not a grid number and a component 0..6", name, f[k].text, f[k + 1].text));
       e.row = {g, static_cast<int>(cc)};
       if (!parse_nastran_real(f[k + 2].text, e.value)) fail(file, e.line, fmt::format("DMIG '{}': '{}' is not a real number", name, f[k + 2].text));
+      if (std::abs(e.value) > max_entry) fail(file, e.line, fmt::format("DMIG '{}': {}", name, too_large(e.value)));
       if (k + 3 < f.size() && !f[k + 3].text.empty())
         fail(file, f[k + 3].line, fmt::format("DMIG '{}' is real (TIN = {}) but a term has an imaginary part '{}'", name, tin[name], f[k + 3].text));
       m.entries.push_back(e);

@@ -154,6 +154,12 @@ K_file = "k.mtx"
   CHECK_THROWS_WITH(session.run(mm_model), Catch::Contains("k.mtx:4:") && Catch::Contains("above the diagonal"));
   write(session.folder() / "k.mtx", "%%MatrixMarket matrix array real general\n3 3\n1\n2\n3\n4\n5\n6\n7\n8\n9\n");
   CHECK_THROWS_WITH(session.run(mm_model), Catch::Contains("is 3x3 but 'dofs' needs 2x2"));
+  // Issue 18 (mtx_unclear_noloc_104, dmig_leftover_253): an entry of 1e308 is finite, but K q and
+  // the solvers' norms overflow with it; it is refused at its line.
+  write(session.folder() / "k.mtx", "%%MatrixMarket matrix array real general\n2 2\n1e308\n0\n0\n1\n");
+  CHECK_THROWS_WITH(session.run(mm_model), Catch::Contains("k.mtx:3: 1e+308 is larger in magnitude than 1e+100, the largest entry accepted"));
+  write(session.folder() / "huge.pch", small({"DMIG", "KAAX", "0", "6", "2", "0"}) + small({"DMIG", "KAAX", "101", "1", "", "101", "1", "-1.E308"}));
+  CHECK_THROWS_WITH(session.run(dmig_model("huge.pch")), Catch::Contains("huge.pch:2: DMIG 'KAAX': -1e+308 is larger in magnitude than 1e+100"));
 }
 
 TEST_CASE("Matrix Market coordinate-symmetric and array matrices equal the same matrices inline") {

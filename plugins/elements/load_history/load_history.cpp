@@ -9,8 +9,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <rotorkit/element.hpp>
 #include <rotorkit/plugin.hpp>
 
@@ -43,6 +45,21 @@ class LoadHistory final : public rk::Element {
       throw rk::Error(fmt::format("'dof' = \"{}\" is not a DOF of node '{}' (use {})", p.text("dof"), node_,
                                   n.kind == rk::NodeKind::scalar ? "q" : "ux, uy, uz, rx, ry or rz"));
     size_ = rk::dof_count(n.kind);
+    // A key that only other shapes use would be ignored: set to other than its default (which
+    // `rotorkit export` writes), it is refused.
+    static const std::map<std::string, std::vector<std::string>> uses = {
+        {"step", {"amplitude", "start_time"}},
+        {"ramp", {"amplitude", "start_time", "duration"}},
+        {"doublet", {"amplitude", "start_time", "duration"}},
+        {"pulse", {"amplitude", "start_time", "duration"}},
+        {"harmonic", {"amplitude", "start_time", "omega", "phase", "harmonic_before_start"}},
+        {"table", {"amplitude", "table"}}};
+    const auto& used = uses.at(shape_);
+    static const std::vector<std::string> keys = {"amplitude", "start_time", "duration", "omega", "phase", "harmonic_before_start", "table"};
+    for (const auto& s : params())
+      if (std::find(keys.begin(), keys.end(), s.name) != keys.end() && p.values().at(s.name) != *s.default_value &&
+          std::find(used.begin(), used.end(), s.name) == used.end())
+        throw rk::Error(fmt::format("'{}' does not apply to shape = \"{}\", which uses '{}'", s.name, shape_, fmt::join(used, "', '")));
     if (shape_ == "table") {
       if (table_.size() < 2) throw rk::Error("shape \"table\" needs at least two rows [t, f] in 'table'");
       for (std::size_t i = 0; i < table_.size(); ++i) {

@@ -38,6 +38,10 @@ class Reduction final : public rk::Analysis {
       throw rk::Error("method guyan needs the retained DOFs: give retain = [\"node.dof\", ...]");
     if (p.text("method") == "modal" && !p.texts("retain").empty())
       throw rk::Error("retain applies to method guyan only; method modal takes modes");
+    // (modes at its default, which `rotorkit export` writes, is let through.)
+    for (const auto& s : params())
+      if (s.name == "modes" && p.text("method") == "guyan" && p.values().at("modes") != *s.default_value)
+        throw rk::Error("modes applies to method modal only; method guyan takes retain");
   }
 
   void run(rk::AnalysisContext& ctx) override {

@@ -94,6 +94,9 @@ TEST_CASE("Guyan reduction onto two DOFs keeps their exact flexibility; a bad la
   CHECK(F(1, 1) == Approx(L * L * L / (3 * EIy)).epsilon(1e-9));
   REQUIRE_THROWS_WITH(s.run(cantilever("[[analyses]]\ntype = \"reduction\"\nmethod = \"guyan\"\nretain = [\"n0.uz\"]\n")),
                       Catch::Contains("constrained"));
+  // Issue 18: modes written for method = "guyan" was silently ignored.
+  REQUIRE_THROWS_WITH(s.run(cantilever("[[analyses]]\ntype = \"reduction\"\nmethod = \"guyan\"\nretain = [\"n10.uz\"]\nmodes = 2\n")),
+                      Catch::Contains("modes applies to method modal only"));
 }
 
 TEST_CASE("modal truncation keeps the retained eigenvalues to 1e-10 and matches the damped eigenanalysis") {

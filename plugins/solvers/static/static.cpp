@@ -44,7 +44,14 @@ class Static final : public rk::Analysis {
 
   Static(const rk::Params& p, const rk::BuildContext&)
       : newton_(p.text("method") == "newton"), steps_(p.integer("load_steps")), max_it_(p.integer("max_iterations")), tol_(p.real("tolerance")),
-        plots_(p.flag("plots")) {}
+        plots_(p.flag("plots")) {
+    // Newton's settings would be ignored by the one linear solve: set to other than their defaults
+    // (which `rotorkit export` writes), they are refused.
+    if (!newton_)
+      for (const auto& s : params())
+        if ((s.name == "load_steps" || s.name == "max_iterations" || s.name == "tolerance") && p.values().at(s.name) != *s.default_value)
+          throw rk::Error(fmt::format("'{}' does not apply to method = \"linear\" (one solve, no iterations); it is a setting of method = \"newton\"", s.name));
+  }
 
   void run(rk::AnalysisContext& ctx) override {
     const rk::System& sys = ctx.system();

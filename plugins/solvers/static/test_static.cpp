@@ -150,3 +150,12 @@ TEST_CASE("static converges when it starts at an exact equilibrium with a round-
     for (std::size_t r = 0; r < lag.rows.size(); ++r) CHECK(std::abs(lag.number(r, "q")) <= 1e-12);
   }
 }
+
+// Issue 18: Newton's settings written for method = "linear" were silently ignored.
+TEST_CASE("static refuses Newton settings for method = linear") {
+  rk::testing::Session session;
+  const std::string model = beam(1, 1.0, "[[constraints]]\ntype = \"fix\"\nnode = \"n0\"\n[[analyses]]\ntype = \"static\"\nmethod = \"linear\"\n");
+  for (const char* key : {"load_steps = 4\n", "max_iterations = 3\n", "tolerance = 1e-6\n"})
+    CHECK_THROWS_WITH(session.run(model + key), Catch::Contains("analysis 'static_1' (static)") && Catch::Contains("does not apply to method = \"linear\""));
+  CHECK_NOTHROW(session.run(model));
+}

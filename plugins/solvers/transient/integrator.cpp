@@ -71,17 +71,21 @@ Scheme scheme_from(const rk::Params& p) {
   Scheme s;
   s.name = p.text("method");
   const double rho = p.real("rho_infinity");
+  // Written with a value other than its default (`rotorkit export` writes every default, and a
+  // default means the same as leaving the key out).
+  static const rk::Params defaults = rk::Params::from(scheme_params(), {});
+  auto given = [&](const char* key) { return p.values().at(key) != defaults.values().at(key); };
   if (s.name == "newmark") {
-    if (p.given("alpha") || p.given("rho_infinity")) throw rk::Error("method \"newmark\" takes beta and gamma; alpha and rho_infinity belong to hht and generalized_alpha");
+    if (given("alpha") || given("rho_infinity")) throw rk::Error("method \"newmark\" takes beta and gamma; alpha and rho_infinity belong to hht and generalized_alpha");
     s.beta = p.real("beta"), s.gamma = p.real("gamma");
   } else {
-    if (p.given("beta") || p.given("gamma")) throw rk::Error(fmt::format("method \"{}\" sets beta and gamma from alpha or rho_infinity: leave beta and gamma out", s.name));
+    if (given("beta") || given("gamma")) throw rk::Error(fmt::format("method \"{}\" sets beta and gamma from alpha or rho_infinity: leave beta and gamma out", s.name));
     if (s.name == "hht") {
-      if (p.given("alpha") && p.given("rho_infinity")) throw rk::Error("give alpha or rho_infinity, not both");
-      if (!p.given("alpha") && rho < 0.5) throw rk::Error(fmt::format("HHT-alpha reaches rho_infinity = 0.5 at most (alpha = 1/3); {} needs method \"generalized_alpha\"", rho));
-      s.alpha_f = p.given("alpha") ? p.real("alpha") : (1.0 - rho) / (1.0 + rho);
+      if (given("alpha") && given("rho_infinity")) throw rk::Error("give alpha or rho_infinity, not both");
+      if (!given("alpha") && rho < 0.5) throw rk::Error(fmt::format("HHT-alpha reaches rho_infinity = 0.5 at most (alpha = 1/3); {} needs method \"generalized_alpha\"", rho));
+      s.alpha_f = given("alpha") ? p.real("alpha") : (1.0 - rho) / (1.0 + rho);
     } else {
-      if (p.given("alpha")) throw rk::Error("method \"generalized_alpha\" takes rho_infinity, not alpha");
+      if (given("alpha")) throw rk::Error("method \"generalized_alpha\" takes rho_infinity, not alpha");
       s.alpha_m = (2.0 * rho - 1.0) / (rho + 1.0);
       s.alpha_f = rho / (rho + 1.0);
     }

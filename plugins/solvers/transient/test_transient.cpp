@@ -434,6 +434,9 @@ TEST_CASE("bad input gives one clear sentence") {
   CHECK_THAT(err("time_step = 1e-6\nend_time = 1e5"),
              Catch::Contains("a time step of 1e-06 s from the start time 0 s to end_time 100000 s is 1e+11 steps, more than the 1e+10 a run may take"));
   CHECK_THAT(err("time_step = 0.1\nend_time = 0.01"), Catch::Contains("end_time 0.01 s is not after the start time 0 s by a step (0.1 s)"));
+  // Issue 18 (run4_unclear_noloc_411): an end far before the start is not "too many steps".
+  CHECK_THAT(err("time_step = 0.002\nend_time = -1e308"),
+             Catch::Contains("end_time -1e+308 s is not after the start time 0 s") && !Catch::Contains("too many steps"));
   CHECK_THAT(err("time_step = 0.1\nsteps = 100000000000"), Catch::Contains("steps = 100000000000 is more than the 1e+10 steps a run may take"));
 }
 

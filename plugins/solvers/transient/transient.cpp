@@ -184,6 +184,9 @@ class Transient final : public rk::Analysis {
     long steps = p_.integer("steps");
     if (p_.given("end_time")) {
       const double t_start = start_time(ctx, state_file_);
+      // An end before the start is that, whatever the step (-1e308 would read as too many steps).
+      if (!(p_.real("end_time") > t_start))
+        throw rk::Error(fmt::format("end_time {} s is not after the start time {} s", p_.real("end_time"), t_start));
       steps = step_count((p_.real("end_time") - t_start) / h_, fmt::format("from the start time {} s to end_time {} s", t_start, p_.real("end_time")));
       if (steps <= 0)
         throw rk::Error(fmt::format("end_time {} s is not after the start time {} s by a step ({} s)", p_.real("end_time"), t_start, h_));
