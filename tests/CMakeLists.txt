@@ -10,7 +10,7 @@ foreach(p no_descriptor bad_abi duplicate_spring throwing_factory static_init_th
 endforeach()
 
 rotorkit_add_test_executable(test_kernel test_params.cpp test_constraints.cpp test_validation_structures.cpp test_cli.cpp test_rotor.cpp test_plot.cpp
-                             test_output.cpp)
+                             test_output.cpp test_conformance.cpp test_hygiene.cpp)
 target_compile_definitions(test_kernel PRIVATE ROTORKIT_CLI="$<TARGET_FILE:rotorkit_cli>" ROTORKIT_BAD_PLUGIN_DIR="${bad_plugin_dir}"
                                                ROTORKIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_kernel rotorkit_cli test_plugin_no_descriptor test_plugin_bad_abi test_plugin_duplicate_spring test_plugin_throwing_factory

@@ -46,7 +46,11 @@ std::string doc(const ModelInfo& m) {
     out += "\nremoved parameters (refused):\n";
     for (const auto& [key, why] : m.decl.removed) out += fmt::format("  {:<14} {}\n", key, why);
   }
-  out += "\ntemplate:\n" + toml_template(m.interface, m.decl.name, m.decl.params);
+  // Only a template that a model file takes (a model it refuses gets the reason instead).
+  if (const std::string why = not_read_from_model_files(m.interface, m.decl.name); !why.empty())
+    out += fmt::format("\ntemplate: none; {} '{}' {}\n", m.interface, m.decl.name, why);
+  else
+    out += "\ntemplate:\n" + toml_template(m.interface, m.decl.name, m.decl.params);
   return out;
 }
 

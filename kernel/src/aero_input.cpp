@@ -330,13 +330,8 @@ class AeroReader {
     } catch (const Error& e) {
       throw Error(fmt::format("{}: {}", where(*type.node()), e.what()));
     }
-    // Vortex wakes are driven by given loads so far; coupling them to the computed circulation
-    // needs the wake iteration between periods (not built yet).
-    for (const char* wake : {"prescribed_wake", "free_wake"})
-      if (info->decl.name == wake)
-        throw Error(fmt::format("{}: inflow model '{}' is not coupled to the rotor's computed loads yet; the coupled inflow models are "
-                                "uniform_momentum, pitt_peters, peters_he and prescribed_inflow",
-                                where(*type.node()), wake));
+    if (const std::string why = not_read_from_model_files("inflow", info->decl.name); !why.empty())
+      throw Error(fmt::format("{}: inflow model '{}' {}", where(*type.node()), info->decl.name, why));
     InstanceInput in;
     in.interface = "inflow", in.name = sc.name, in.type = info->decl.name;
     in.where = {file_, static_cast<int>(at->source().begin.line), static_cast<int>(at->source().begin.column)};
@@ -364,6 +359,18 @@ class AeroReader {
 };
 
 }  // namespace
+
+std::string not_read_from_model_files(const std::string& interface, const std::string& type) {
+  // Vortex wakes are driven by given loads so far; coupling them to the computed circulation
+  // needs the wake iteration between periods (not built yet).
+  if (interface == "inflow" && (type == "prescribed_wake" || type == "free_wake"))
+    return "is not coupled to the rotor's computed loads yet; the coupled inflow models are uniform_momentum, pitt_peters, peters_he and "
+           "prescribed_inflow";
+  if (interface == "interference")
+    return "is not read from a model file yet: interference between components is not coupled (it is used from code, through "
+           "rk::Interference, and checked by `rotorkit conform`)";
+  return "";
+}
 
 void read_aero_model(const toml::table& root, ModelInput& m, const Registry& registry, const std::string& file) {
   const auto* subs = root["subsystems"].as_array();

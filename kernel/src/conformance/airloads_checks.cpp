@@ -93,15 +93,22 @@ Eval run(const Airloads& m, const SectionInput& in, const std::vector<double>& x
   return e;
 }
 
-bool same(const Eval& a, const Eval& b) {
+// Where two evaluations first differ ("" when bit-identical).
+std::string first_difference(const Eval& a, const Eval& b, const std::vector<std::string>& states) {
   auto eq = [](double u, double v) { return u == v || (std::isnan(u) && std::isnan(v)); };
-  bool ok = eq(a.out.cl, b.out.cl) && eq(a.out.cd, b.out.cd) && eq(a.out.cm, b.out.cm) && eq(a.out.cn, b.out.cn) &&
-            eq(a.out.cc, b.out.cc) && eq(a.out.lift, b.out.lift) && eq(a.out.moment, b.out.moment);
-  for (std::size_t i = 0; i < a.dx.size(); ++i) ok = ok && eq(a.dx[i], b.dx[i]);
-  return ok;
+  const std::pair<const char*, double> pa[] = {{"cl", a.out.cl}, {"cd", a.out.cd}, {"cm", a.out.cm}, {"cn", a.out.cn},
+                                               {"cc", a.out.cc}, {"lift", a.out.lift}, {"moment", a.out.moment}};
+  const double pb[] = {b.out.cl, b.out.cd, b.out.cm, b.out.cn, b.out.cc, b.out.lift, b.out.moment};
+  for (std::size_t i = 0; i < std::size(pb); ++i)
+    if (!eq(pa[i].second, pb[i])) return fmt::format("{}: {} vs {}", pa[i].first, pa[i].second, pb[i]);
+  for (std::size_t i = 0; i < a.dx.size(); ++i)
+    if (!eq(a.dx[i], b.dx[i]))
+      return fmt::format("the rate of state {} ({}): {} vs {}", i + 1, i < states.size() ? states[i] : std::string("?"), a.dx[i], b.dx[i]);
+  return "";
 }
 
-void check_instance(const Airloads& m, Collector& c, const std::string& where) {
+// `twin`: a second instance built from the same parameters (for the determinism check).
+void check_instance(const Airloads& m, const Airloads& twin, Collector& c, const std::string& where) {
   const double deg = std::numbers::pi / 180.0;
   const int n = m.state_count();
   c.add(where + "state names match the state count", static_cast<int>(m.state_names().size()) == n);
@@ -116,11 +123,31 @@ void check_instance(const Airloads& m, Collector& c, const std::string& where) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (auto& v : x) v += 0.02 * u(rng) * std::max(1.0, std::abs(v));
 
-  // 1. Determinism: the same call twice gives the same bits; all outputs finite.
-  Eval e1 = run(m, moving, x), e2 = run(m, moving, x);
+  // 1. Determinism: the same call gives the same bits in eight consecutive calls (a result that
+  // changes every 2nd to 8th call shows), after calls at another input, and from a second
+  // instance built from the same parameters; all outputs finite.
+  const auto states = m.state_names();
+  Eval e1 = run(m, moving, x);
+  std::string why;
+  for (int k = 2; k <= 8 && why.empty(); ++k) {
+    const std::string d = first_difference(e1, run(m, moving, x), states);
+    if (!d.empty()) why = fmt::format("call {} of 8 consecutive calls with one input differs from the first: {}", k, d);
+  }
+  if (why.empty()) {
+    SectionInput other = steady_input(-3.0 * deg, 0.5);
+    for (int k = 0; k < 3 && why.empty(); ++k) {
+      for (int j = 0; j <= k; ++j) run(m, other, x);
+      const std::string d = first_difference(e1, run(m, moving, x), states);
+      if (!d.empty()) why = fmt::format("a call after calls with another input differs from the first: {}", d);
+    }
+  }
+  if (why.empty()) {
+    const std::string d = first_difference(e1, run(twin, moving, x), states);
+    if (!d.empty()) why = fmt::format("a second instance built from the same parameters differs: {}", d);
+  }
   bool finite = std::isfinite(e1.out.cl) && std::isfinite(e1.out.cd) && std::isfinite(e1.out.cm);
   for (double v : e1.dx) finite = finite && std::isfinite(v);
-  c.add(where + "evaluation is deterministic", same(e1, e2));
+  c.add(where + "evaluation is deterministic", why.empty(), why);
   c.add(where + "outputs and state derivatives are finite", finite);
 
   // 2. Steady limit: from initialize() at constant inputs, the derivatives vanish and the
@@ -147,15 +174,23 @@ void check_instance(const Airloads& m, Collector& c, const std::string& where) {
     std::vector<double> jac(static_cast<std::size_t>(n) * n, 0.0);
     if (m.state_jacobian(moving, x, jac)) {
       double err = 0.0, scale = 1e-12;
+      int wi = 0, wk = 0;
       for (double v : jac) scale = std::max(scale, std::abs(v));
       for (int k = 0; k < n; ++k) {
         const double h = 1e-6 * std::max(1.0, std::abs(x[k]));
         auto xp = x, xm = x;
         xp[k] += h, xm[k] -= h;
         Eval ep = run(m, moving, xp), em = run(m, moving, xm);
-        for (int i = 0; i < n; ++i) err = std::max(err, std::abs((ep.dx[i] - em.dx[i]) / (2 * h) - jac[i * n + k]));
+        for (int i = 0; i < n; ++i) {
+          const double e = std::abs((ep.dx[i] - em.dx[i]) / (2 * h) - jac[i * n + k]);
+          if (e > err) err = e, wi = i, wk = k;
+        }
       }
-      c.add(where + "state Jacobian vs finite differences", err <= 1e-6 * scale, fmt::format("max error {:.2e} of {:.2e}", err, scale));
+      const bool ok = err <= 1e-6 * scale;
+      auto state = [&](int i) { return fmt::format("{} ({})", i + 1, i < static_cast<int>(states.size()) ? states[i] : std::string("?")); };
+      c.add(where + "state Jacobian vs finite differences", ok,
+            fmt::format("max error {:.2e} of {:.2e}{}", err, scale,
+                        ok ? "" : fmt::format(" at entry (row {}, column {}): the rate of state {} by state {}", wi + 1, wk + 1, state(wi), state(wk))));
     } else {
       c.add(where + "state Jacobian vs finite differences", true, "no analytic Jacobian: callers difference evaluate()");
     }
@@ -206,15 +241,16 @@ void check_airloads(Registry& registry, const ModelInfo& info, Collector& c) {
   for (std::size_t i = 0; i < list.size(); ++i) {
     std::string where = list.size() > 1 ? fmt::format("example {}: ", i + 1) : "";
     ExampleContext ctx(fmt::format("{}_{}", info.decl.name, i + 1));
-    std::unique_ptr<Airloads> m;
+    std::unique_ptr<Airloads> m, twin;
     try {
       m = registry.create<Airloads>(info.decl.name, list[i], ctx);
+      twin = registry.create<Airloads>(info.decl.name, list[i], ctx);
     } catch (const std::exception& e) {
       c.add(where + "example builds", false, e.what());
       continue;
     }
     c.add(where + "example builds", true);
-    check_instance(*m, c, where);
+    check_instance(*m, *twin, c, where);
   }
   // In the structural residual: the first example on a flexible rotor with Pitt-Peters inflow.
   std::vector<std::string> tables;

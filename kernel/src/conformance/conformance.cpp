@@ -31,13 +31,18 @@ void Collector::add(const std::string& name, bool ok, const std::string& detail)
 
 namespace {
 
+// Text made only of blanks documents nothing.
+bool blank(const std::string& s) { return s.find_first_not_of(" \t\r\n\v\f") == std::string::npos; }
+
 void check_declaration(const ModelInfo& info, Collector& c) {
-  c.add("has a one-line summary", !info.decl.summary.empty() && info.decl.summary.find('\n') == std::string::npos);
+  c.add("has a one-line summary", !blank(info.decl.summary) && info.decl.summary.find('\n') == std::string::npos);
   for (const auto& p : info.decl.params) {
     bool numeric = p.type == ParamType::real || p.type == ParamType::integer || p.type == ParamType::reals || p.type == ParamType::matrix;
     std::string why;
     if (p.doc.empty()) why = "no doc string";
+    else if (blank(p.doc)) why = "the doc string is only blanks";
     else if (numeric && p.unit.empty()) why = "no unit (use \"1\" for dimensionless)";
+    else if (numeric && blank(p.unit)) why = "the unit is only blanks (use \"1\" for dimensionless)";
     c.add(fmt::format("parameter '{}' documented", p.name), why.empty(), why);
     if (p.default_value) {
       std::string v = p.violation(*p.default_value);

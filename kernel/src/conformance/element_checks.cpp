@@ -58,7 +58,43 @@ std::vector<bool> translation_dofs(const AssembledModel& model, const ElementIns
   return out;
 }
 
-void check_instance(const AssembledModel& model, const ElementInstance& inst, Collector& c, const std::string& where) {
+// Per local DOF, its label: "node.ux" (six-DOF node), "node.q" (scalar node), "internal state k".
+std::vector<std::string> dof_labels(const AssembledModel& model, const ElementInstance& inst) {
+  std::vector<std::string> out;
+  for (const auto& name : inst.element->node_names())
+    for (const auto& n : model.nodes())
+      if (n.name == name) {
+        for (int k = 0; k < dof_count(n.kind); ++k) out.push_back(n.kind == NodeKind::six_dof ? name + "." + six_dof_names[k] : name + ".q");
+      }
+  for (std::size_t k = out.size(); k < inst.dofs.size(); ++k) out.push_back(fmt::format("internal state {}", k - out.size() + 1));
+  out.resize(inst.dofs.size());
+  return out;
+}
+
+// "entry (row 7, column 7) = (b.ux, b.ux)" of a local matrix.
+std::string entry_text(const std::vector<std::string>& labels, Eigen::Index i, Eigen::Index j) {
+  return fmt::format("entry (row {}, column {}) = ({}, {})", i + 1, j + 1, labels[static_cast<std::size_t>(i)], labels[static_cast<std::size_t>(j)]);
+}
+
+// Where two evaluations first differ ("" when bit-identical), e.g. "R row 7 (b.ux): 1.0000000000000002 vs 1".
+std::string first_difference(const Evaluation& a, const Evaluation& b, const std::vector<std::string>& labels) {
+  for (Eigen::Index i = 0; i < a.R.size(); ++i)
+    if (!(a.R[i] == b.R[i])) return fmt::format("R row {} ({}): {} vs {}", i + 1, labels[static_cast<std::size_t>(i)], a.R[i], b.R[i]);
+  const Eigen::MatrixXd* A[3] = {&a.K, &a.C, &a.M};
+  const Eigen::MatrixXd* B[3] = {&b.K, &b.C, &b.M};
+  const char* names[3] = {"K", "C", "M"};
+  for (int m = 0; m < 3; ++m) {
+    if (A[m]->rows() != B[m]->rows() || A[m]->cols() != B[m]->cols()) return fmt::format("{} has another size", names[m]);
+    for (Eigen::Index j = 0; j < A[m]->cols(); ++j)
+      for (Eigen::Index i = 0; i < A[m]->rows(); ++i)
+        if (!((*A[m])(i, j) == (*B[m])(i, j)))
+          return fmt::format("{} {}: {} vs {}", names[m], entry_text(labels, i, j), (*A[m])(i, j), (*B[m])(i, j));
+  }
+  return "";
+}
+
+// `twin`: the same instance in a second model built from the same input (for the determinism check).
+void check_instance(const AssembledModel& model, const ElementInstance& inst, const ElementInstance& twin, Collector& c, const std::string& where) {
   const Element& e = *inst.element;
   const int n = static_cast<int>(inst.dofs.size());
   std::vector<const NodeInfo*> nodes;
@@ -70,6 +106,7 @@ void check_instance(const AssembledModel& model, const ElementInstance& inst, Co
     for (auto* b : nodes) length = std::max(length, (a->position - b->position).norm());
   if (length == 0.0) length = 1.0;
   auto is_translation = translation_dofs(model, inst);
+  const auto labels = dof_labels(model, inst);
 
   std::mt19937 rng(20261213);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -103,11 +140,13 @@ void check_instance(const AssembledModel& model, const ElementInstance& inst, Co
         roundoff = std::max(roundoff, 10 * eps * std::max(rp.cwiseAbs().maxCoeff(), rm.cwiseAbs().maxCoeff()) / h);
       }
       const Eigen::MatrixXd& J = which == 0 ? at.K : which == 1 ? at.C : at.M;
-      const double diff = (J - fd).cwiseAbs().maxCoeff();
+      Eigen::Index wi = 0, wj = 0;
+      const double diff = n > 0 ? (J - fd).cwiseAbs().maxCoeff(&wi, &wj) : 0.0;
       const double scale = std::max(J.cwiseAbs().maxCoeff(), fd.cwiseAbs().maxCoeff());
       const bool ok = diff <= 1e-6 * scale + roundoff;
       c.add(fmt::format("{}: Jacobian {} matches central finite differences{}", where, names[which], frame_names[fr]), ok,
-            fmt::format("max difference {:.2e} of largest entry {:.2e}; allowed 1e-6 of it + round-off {:.1e}", diff, scale, roundoff));
+            fmt::format("max difference {:.2e} of largest entry {:.2e}; allowed 1e-6 of it + round-off {:.1e}{}", diff, scale, roundoff,
+                        ok ? "" : fmt::format("; worst {}: reported {:.6g}, finite differences {:.6g}", entry_text(labels, wi, wj), J(wi, wj), fd(wi, wj))));
     }
   }
   Evaluation base = evaluate(e, q, qd, qdd, 1.0, true);
@@ -115,8 +154,11 @@ void check_instance(const AssembledModel& model, const ElementInstance& inst, Co
   // 2. Mass: symmetric and positive semi-definite.
   const Eigen::MatrixXd& M = base.M;
   double mscale = std::max(M.cwiseAbs().maxCoeff(), 1e-300);
-  double asym = (M - M.transpose()).cwiseAbs().maxCoeff() / mscale;
-  c.add(fmt::format("{}: mass matrix symmetric", where), asym <= 1e-12, fmt::format("asymmetry {:.2e}", asym));
+  Eigen::Index ai = 0, aj = 0;
+  double asym = n > 0 ? (M - M.transpose()).cwiseAbs().maxCoeff(&ai, &aj) / mscale : 0.0;
+  c.add(fmt::format("{}: mass matrix symmetric", where), asym <= 1e-12,
+        fmt::format("asymmetry {:.2e}{}", asym,
+                    asym <= 1e-12 ? "" : fmt::format(" at {}: {:.6g} vs {:.6g} transposed", entry_text(labels, ai, aj), M(ai, aj), M(aj, ai))));
   double min_eig = 0.0;
   if (!M.isZero(0)) min_eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (M + M.transpose())).eigenvalues().minCoeff() / mscale;
   c.add(fmt::format("{}: mass matrix positive semi-definite", where), min_eig >= -1e-10,
@@ -127,8 +169,11 @@ void check_instance(const AssembledModel& model, const ElementInstance& inst, Co
   ElementTraits traits = e.traits();
   if (traits.symmetric_stiffness) {
     Eigen::MatrixXd K0 = evaluate(e, zero, zero, zero, 0.0, true).K;
-    double kasym = K0.isZero(0) ? 0.0 : (K0 - K0.transpose()).cwiseAbs().maxCoeff() / K0.cwiseAbs().maxCoeff();
-    c.add(fmt::format("{}: stiffness symmetric at the reference state", where), kasym <= 1e-10, fmt::format("asymmetry {:.2e}", kasym));
+    Eigen::Index ki = 0, kj = 0;
+    double kasym = K0.isZero(0) ? 0.0 : (K0 - K0.transpose()).cwiseAbs().maxCoeff(&ki, &kj) / K0.cwiseAbs().maxCoeff();
+    c.add(fmt::format("{}: stiffness symmetric at the reference state", where), kasym <= 1e-10,
+          fmt::format("asymmetry {:.2e}{}", kasym,
+                      kasym <= 1e-10 ? "" : fmt::format(" at {}: {:.6g} vs {:.6g} transposed", entry_text(labels, ki, kj), K0(ki, kj), K0(kj, ki))));
   }
 
   // 4. Rigid-body motion produces no elastic force (external loads switched off by load scale 0).
@@ -139,6 +184,7 @@ void check_instance(const AssembledModel& model, const ElementInstance& inst, Co
     bool all_six = true, all_scalar = true;
     for (auto* nd : nodes) all_six = all_six && nd->kind == NodeKind::six_dof, all_scalar = all_scalar && nd->kind == NodeKind::scalar;
     std::vector<Eigen::VectorXd> modes;
+    std::vector<std::string> mode_names;
     if (all_six && e.internal_state_count() == 0) {
       Eigen::Vector3d centre = nodes.front()->position;
       for (int axis = 0; axis < 3; ++axis) {
@@ -150,30 +196,57 @@ void check_instance(const AssembledModel& model, const ElementInstance& inst, Co
           r.segment<3>(6 * k + 3) = a;
         }
         modes.push_back(t), modes.push_back(r);
+        mode_names.push_back(fmt::format("translation along {}", "xyz"[axis]));
+        mode_names.push_back(fmt::format("rotation about {} through node '{}'", "xyz"[axis], nodes.front()->name));
       }
     } else if (all_scalar && e.internal_state_count() == 0) {
       modes.push_back(Eigen::VectorXd::Ones(n));
+      mode_names.push_back("equal motion of every scalar node");
     }
     if (modes.empty()) {
       c.add(fmt::format("{}: zero elastic force under rigid-body motion", where), true, "not applicable: mixed node kinds or internal states");
     } else {
       // Amplitude 1e-8: second-order terms of a nonlinear element stay ~1e-8 relative, below 1e-6.
       double worst = 0.0;
+      std::string failed;
       double kscale = std::max(base.K.cwiseAbs().maxCoeff(), 1e-300);
-      for (const auto& m : modes) {
-        Eigen::VectorXd qr = 1e-8 * m;
+      for (std::size_t k = 0; k < modes.size(); ++k) {
+        Eigen::VectorXd qr = 1e-8 * modes[k];
         Eigen::VectorXd R = evaluate(e, qr, zero, zero, 0.0, false).R;
-        worst = std::max(worst, R.cwiseAbs().maxCoeff() / (kscale * qr.cwiseAbs().maxCoeff()));
+        Eigen::Index row = 0;
+        const double ratio = R.cwiseAbs().maxCoeff(&row) / (kscale * qr.cwiseAbs().maxCoeff());
+        if (ratio > 1e-6 && !(ratio <= worst))
+          failed = fmt::format("; worst mode: {}, force {:.3g} at row {} ({})", mode_names[k], R[row], row + 1, labels[static_cast<std::size_t>(row)]);
+        worst = std::max(worst, ratio);
       }
       c.add(fmt::format("{}: zero elastic force under rigid-body motion", where), worst <= 1e-6,
-            fmt::format("largest force / (|K| |q|) {:.2e}", worst));
+            fmt::format("largest force / (|K| |q|) {:.2e}{}", worst, failed));
     }
   }
 
-  // 5. Determinism: the same state gives bit-identical results.
-  Evaluation again = evaluate(e, q, qd, qdd, 1.0, true);
-  bool same = again.R == base.R && again.K == base.K && again.C == base.C && again.M == base.M;
-  c.add(fmt::format("{}: deterministic", where), same, same ? "" : "two evaluations at the same state differ");
+  // 5. Determinism: the same state gives bit-identical results in consecutive calls (eight, so a
+  // result that changes every 2nd to 8th call shows), after calls at other states and without
+  // Jacobians (another order), and from a second instance built from the same parameters.
+  std::string why;
+  const Evaluation first = evaluate(e, q, qd, qdd, 1.0, true);
+  for (int k = 2; k <= 8 && why.empty(); ++k) {
+    const std::string d = first_difference(first, evaluate(e, q, qd, qdd, 1.0, true), labels);
+    if (!d.empty()) why = fmt::format("call {} of 8 consecutive calls at one state differs from the first: {}", k, d);
+  }
+  if (why.empty()) {
+    const Eigen::VectorXd q2 = 0.5 * q, qd2 = -qd;
+    for (int k = 0; k < 3 && why.empty(); ++k) {
+      evaluate(e, q2, qd2, qdd, 1.0, k != 1);
+      if (k == 2) evaluate(e, q, qd, qdd, 1.0, false);
+      const std::string d = first_difference(first, evaluate(e, q, qd, qdd, 1.0, true), labels);
+      if (!d.empty()) why = fmt::format("a call after calls at another state differs from the first: {}", d);
+    }
+  }
+  if (why.empty()) {
+    const std::string d = first_difference(first, evaluate(*twin.element, q, qd, qdd, 1.0, true), labels);
+    if (!d.empty()) why = fmt::format("a second instance built from the same parameters differs: {}", d);
+  }
+  c.add(fmt::format("{}: deterministic", where), why.empty(), why);
 }
 
 }  // namespace
@@ -186,12 +259,13 @@ void check_element(Registry& registry, const ModelInfo& info, Collector& c) {
   try {
     PluginLoader loader(registry);
     ModelInput input = read_model_text(info.decl.example, info.decl.name + " example", ".", registry, loader);
-    AssembledModel model(input, registry);
+    AssembledModel model(input, registry), twin(input, registry);
     int count = 0;
-    for (const auto& inst : model.elements()) {
+    for (std::size_t i = 0; i < model.elements().size(); ++i) {
+      const auto& inst = model.elements()[i];
       if (inst.input->type != info.decl.name) continue;
       ++count;
-      check_instance(model, inst, c, fmt::format("example element '{}'", inst.input->name));
+      check_instance(model, inst, twin.elements()[i], c, fmt::format("example element '{}'", inst.input->name));
     }
     c.add("example model builds and uses the element", count > 0, fmt::format("{} instance(s)", count));
   } catch (const std::exception& e) {

@@ -92,13 +92,22 @@ void check_inflow(Registry& registry, const ModelInfo& info, Collector& c) {
         for (double psi : {0.0, 1.0, 2.5, 4.0}) {
           double a = m->inflow_ratio(k.cond, k.loads, x, r, psi), b = again->inflow_ratio(k.cond, k.loads, x2, r, psi);
           finite = finite && std::isfinite(a);
-          same = same && a == b;
+          same = same && (a == b || (std::isnan(a) && std::isnan(b)));
+          // Consecutive calls too (a result that changes every 2nd to 8th call shows).
+          for (int call = 2; call <= 8 && same; ++call) {
+            const double again_a = m->inflow_ratio(k.cond, k.loads, x, r, psi);
+            same = again_a == a || (std::isnan(a) && std::isnan(again_a));
+          }
         }
       c.add(fmt::format("{}: inflow finite over the disk", k.name), finite);
       if (n > 0) {
         m->derivatives(k.cond, k.loads, x, xd);
         again->derivatives(k.cond, k.loads, x2, xd2);
         same = same && xd == xd2;
+        for (int call = 2; call <= 8 && same; ++call) {
+          m->derivatives(k.cond, k.loads, x, xd2);
+          same = xd == xd2;
+        }
         // Steady limit: the initialised states are the model's equilibrium for these loads.
         double scale = 0.0, worst = 0.0;
         for (int i = 0; i < n; ++i) scale = std::max(scale, std::abs(x[i]));
@@ -125,7 +134,7 @@ void check_inflow(Registry& registry, const ModelInfo& info, Collector& c) {
                 fmt::format("max error {:.2e} of max entry {:.2e}", err, big));
         }
       }
-      c.add(fmt::format("{}: deterministic (two instances, same answers bit for bit)", k.name), same);
+      c.add(fmt::format("{}: deterministic (consecutive calls and two instances, same answers bit for bit)", k.name), same);
       if (std::string(k.name) == "hover") {
         // Momentum limit: uniform loading in hover gives the disk-average inflow sqrt(CT/2), to
         // 1e-6 for exact models (quadrature of 40 x 36 points is exact for their shapes), or to
@@ -179,6 +188,7 @@ void check_interference(Registry& registry, const ModelInfo& info, Collector& c)
       Eigen::Vector3d v = m->velocity_at(p);
       finite = finite && v.allFinite();
       same = same && v == again->velocity_at(p);
+      for (int call = 2; call <= 8 && same; ++call) same = m->velocity_at(p) == v;  // consecutive calls
       // Divergence by central differences at steps h and 2h; only where the two gradients agree
       // to 1% (away from sheets, filaments and cores) is the field smooth enough to judge.
       auto grad = [&](double h) {
@@ -201,7 +211,7 @@ void check_interference(Registry& registry, const ModelInfo& info, Collector& c)
     return;
   }
   c.add("velocity finite at points around it", finite);
-  c.add("deterministic (two instances, same answers bit for bit)", same);
+  c.add("deterministic (consecutive calls and two instances, same answers bit for bit)", same);
   // Truncation O(h^2 |u'''|) relative ~1e-8 at h = 1e-4 m on metre-scale fields.
   c.add("velocity field divergence-free where smooth", smooth == 0 || worst <= 1e-5,
         fmt::format("|div u| / |grad u| <= {:.2e} at {} smooth points", worst, smooth));

@@ -81,10 +81,21 @@ Report check_system(const System& sys, const SystemState& s, const std::string& 
   Eigen::VectorXd R, R2;
   SystemJacobians J, J2;
   sys.jacobians(s, R, J);
-  sys.jacobians(s, R2, J2);
-  c.add("residual and tangents are deterministic", R == R2 && Eigen::MatrixXd(J.K) == Eigen::MatrixXd(J2.K) &&
-                                                       Eigen::MatrixXd(J.C) == Eigen::MatrixXd(J2.C) &&
-                                                       Eigen::MatrixXd(J.M) == Eigen::MatrixXd(J2.M));
+  // Eight consecutive calls: a result that changes every 2nd to 8th call shows.
+  std::string why;
+  for (int call = 2; call <= 8 && why.empty(); ++call) {
+    sys.jacobians(s, R2, J2);
+    const bool same = R == R2 && Eigen::MatrixXd(J.K) == Eigen::MatrixXd(J2.K) && Eigen::MatrixXd(J.C) == Eigen::MatrixXd(J2.C) &&
+                      Eigen::MatrixXd(J.M) == Eigen::MatrixXd(J2.M);
+    if (same) continue;
+    why = fmt::format("call {} of 8 consecutive calls at one state differs from the first", call);
+    for (int i = 0; i < n; ++i)
+      if (!(R[i] == R2[i])) {
+        why += fmt::format(": R row {} ({}): {} vs {}", i + 1, sys.dof_labels()[static_cast<std::size_t>(i)], R[i], R2[i]);
+        break;
+      }
+  }
+  c.add("residual and tangents are deterministic", why.empty(), why);
   c.add("residual is finite", R.allFinite());
   const Eigen::VectorXd l = dof_lengths(sys);
   // Central differences with a step 1e-5 of each DOF's size (or of its value): truncation
@@ -153,9 +164,14 @@ void check_coupled(Registry& registry, const std::string& airloads, const std::s
       el.evaluate(ElementState{a, b, d, t, 1.0, frame}, r);
       return r;
     };
-    const ElementResult r0 = eval(q, qd, qdd, true), r1 = eval(q, qd, qdd, true);
-    c.add(where + "coupled in a rotor: the aerodynamic element is deterministic",
-          r0.residual == r1.residual && r0.K == r1.K && r0.C == r1.C && r0.M == r1.M);
+    const ElementResult r0 = eval(q, qd, qdd, true);
+    int differs = 0;  // the first of eight consecutive calls that differs from the first
+    for (int call = 2; call <= 8 && differs == 0; ++call) {
+      const ElementResult r1 = eval(q, qd, qdd, true);
+      if (!(r0.residual == r1.residual && r0.K == r1.K && r0.C == r1.C && r0.M == r1.M)) differs = call;
+    }
+    c.add(where + "coupled in a rotor: the aerodynamic element is deterministic", differs == 0,
+          differs ? fmt::format("call {} of 8 consecutive calls at one state differs from the first", differs) : "");
     c.add(where + "coupled in a rotor: residual is finite", r0.residual.allFinite());
     // Central differences, steps 1e-5 of each variable's size (1 cm, 0.3 m/s, 9 m/s^2 and their
     // rotation counterparts): truncation ~1e-10, round-off ~1e-11 of the residual. The element's

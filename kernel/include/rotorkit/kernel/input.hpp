@@ -176,6 +176,9 @@ const ParamList& rotor_spec();
 std::string export_model(const ModelInput& model);
 // A commented TOML template of one model (used by `plugins --doc`).
 std::string toml_template(const std::string& interface, const std::string& type, const ParamList& spec);
+// Why a model file does not take the model yet (interference models; vortex wakes, not coupled to
+// a rotor's computed loads), or "" when it does. `plugins --doc` prints no template for those.
+std::string not_read_from_model_files(const std::string& interface, const std::string& type);
 
 std::string fnv1a64_hex(const std::string& bytes);
 
