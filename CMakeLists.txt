@@ -67,4 +67,10 @@ if(ROTORKIT_BUILD_BENCH AND EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
 
+# `runtime`: what running a model needs (the CLI and every plugin), without tests and benchmarks
+# (./rk demo builds only this).
+get_property(_runtime_plugins GLOBAL PROPERTY ROTORKIT_PLUGINS)
+add_custom_target(runtime)
+add_dependencies(runtime rotorkit_cli ${_runtime_plugins})
+
 include(sdk/cmake/Install.cmake)

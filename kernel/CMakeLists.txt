@@ -12,3 +12,4 @@ target_compile_definitions(rotorkit PUBLIC BOOST_DLL_USE_STD_FS)
 target_link_libraries(rotorkit
   PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt Boost::headers ${CMAKE_DL_LIBS}
   PRIVATE tomlplusplus::tomlplusplus umfpack klu cholmod amd colamd btf suitesparseconfig)
+add_subdirectory(numerics)

@@ -63,5 +63,6 @@ add_test(NAME aeroelastic.examples COMMAND test_aeroelastic "[examples]")
 
 # The loads engineers read (acp_loads, rotor_loads, rotor_harmonics, blade_loads) and the disk-map plot.
 rotorkit_add_test_executable(test_aero_output test_aero_output.cpp)
+target_link_libraries(test_aero_output PRIVATE rotorkit::numerics)
 add_dependencies(test_aero_output ${_all_plugins})
 add_test(NAME aero_output.tests COMMAND test_aero_output)

@@ -1,5 +1,5 @@
-// The loads engineers read: acp_loads, rotor_loads, rotor_harmonics (sdk rotorkit/aero_output.hpp)
-// and blade_loads (sdk rotorkit/blade_loads.hpp) as static, transient and periodic write them, and
+// The loads engineers read: acp_loads, rotor_loads, rotor_harmonics (sdk rotorkit/numerics/aero_output.hpp)
+// and blade_loads (sdk rotorkit/numerics/blade_loads.hpp) as static, transient and periodic write them, and
 // the rotor-disk map plot (rk::DiskMap), each against values computed by hand.
 #include <algorithm>
 #include <cmath>
@@ -15,9 +15,9 @@
 #include <boost/property_tree/xml_parser.hpp>
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
-#include <rotorkit/aero_output.hpp>
-#include <rotorkit/blade_loads.hpp>
-#include <rotorkit/harmonics.hpp>
+#include <rotorkit/numerics/aero_output.hpp>
+#include <rotorkit/numerics/blade_loads.hpp>
+#include <rotorkit/numerics/harmonics.hpp>
 #include <rotorkit/kernel/testing.hpp>
 #include <rotorkit/plot.hpp>
 

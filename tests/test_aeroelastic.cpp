@@ -404,7 +404,7 @@ TEST_CASE("forward flight, rigid flapping blade (e = 0), prescribed uniform infl
   // (1e-4) and by the time integration (trapezoidal rule, 2 deg steps: phase error
   // (Omega h)^2/12 ~ 3e-4). Allowed: 1 % of each harmonic (measured at most 0.63 %, beta1s at mu = 0.3).
   Session s;
-  for (double mu : {0.1, 0.2, 0.3}) {
+  for (double mu : rk::testing::sweep_points({0.1, 0.2, 0.3})) {
     FlapRotor r;
     r.gamma = 8.0, r.theta0 = 10.0 * pi / 180, r.theta_tw = -6.0 * pi / 180, r.mu = mu;
     const double lambda = 0.03;
@@ -446,7 +446,7 @@ TEST_CASE("forward flight with cyclic pitch through a swashplate: the periodic s
   // O(phi^2) difference from the reference grows with the pitch excursions (with 2 and -5 deg
   // cyclic it reached 1.04 % of the largest; here at most 0.37 %).
   Session s;
-  for (double mu : {0.2, 0.3}) {
+  for (double mu : rk::testing::sweep_points({0.2, 0.3})) {
     FlapRotor r;
     r.gamma = 8.0, r.theta0 = 10.0 * pi / 180, r.theta_tw = -6.0 * pi / 180, r.mu = mu;
     r.swashplate = true, r.theta1c = 1.0 * pi / 180, r.theta1s = -2.0 * pi / 180;
@@ -502,7 +502,7 @@ TEST_CASE("wind-tunnel trim of a rigid articulated rotor to CT/sigma with zero f
   // theta0 for theta1c (it is small at low mu; what matters is its size beside the collective);
   // see the checks below for what holds at which mu.
   Session s;
-  for (double mu : {0.1, 0.2, 0.3, 0.35}) {
+  for (double mu : rk::testing::sweep_points({0.1, 0.2, 0.3, 0.35})) {
     FlapRotor r;
     // The collective's bulk in the twist (11 deg at the root), the control trims the rest: the
     // pitch link turns the hinge node's rotation vector, whose composition with the flap angle
@@ -613,7 +613,7 @@ TEST_CASE("Floquet about the periodic solution at high advance ratio (reverse fl
   // kink at the reverse-flow boundary limits it to O(h^2) ~ 1e-4 of the coefficients) and
   // floquet's RK4 (2048 steps per rev, 1e-12). Allowed: 1e-3 on the exponents per rev.
   Session s;
-  for (double mu : {0.5, 1.0, 1.5}) {
+  for (double mu : rk::testing::sweep_points({1.0, 0.5, 1.5})) {
     FlapRotor r;
     r.gamma = 8.0, r.mu = mu, r.segments = 80;
     r.inflow = "type = \"prescribed_inflow\"";

@@ -132,8 +132,18 @@ TEST_CASE("bad input: value out of range") {
 }
 
 TEST_CASE("bad input: element naming an undefined node") {
+  // A node-name parameter (rk::node_names) is checked when the model is read, at the key's line.
   expect_failure(base_model() + "[[elements]]\ntype = \"spring\"\nname = \"s2\"\nnodes = [\"b\"]\nk = 1.0\n", 2,
-                 {"bad.toml:9:", "element 's2' (spring)", "node 'b' is not defined"});
+                 {"bad.toml:12:9:", "element 's2' (spring)", "'nodes' names node 'b', which the model does not define (did you mean 'a'?)"});
+  expect_failure(base_model() + "[[constraints]]\ntype = \"fix\"\nnode = \"aa\"\n", 2,
+                 {"bad.toml:11:", "constraint 'fix_1' (fix)", "'node' names node 'aa'"});
+}
+
+TEST_CASE("bad input: a file parameter naming a missing file, at its line, with the path looked for") {
+  // direct_matrix's K_file is an rk::file_path: looked for beside the model file when it is read.
+  expect_failure(base_model() + "[[elements]]\ntype = \"direct_matrix\"\nname = \"m\"\ndofs = [\"a.q\"]\nK_file = \"no_such.mtx\"\n", 2,
+                 {"bad.toml:13:", "element 'm' (direct_matrix)", "'K_file' names the file 'no_such.mtx', which does not exist (looked for ",
+                  "no_such.mtx)"});
 }
 
 TEST_CASE("bad input: unconstrained static model names the DOFs without stiffness") {

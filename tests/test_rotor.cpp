@@ -215,6 +215,74 @@ TEST_CASE("a rotor-speed sweep writes per-rev fan plots, and a bad sweep paramet
   CHECK_FALSE(std::filesystem::exists(s.folder() / "badsweep_out"));
 }
 
+TEST_CASE("the airframe's attitude turns the flight velocity and gravity into its axes; a control drives it") {
+  // A 10 kg mass held at a fixed node under gravity g = 9.81 along -z of the heading axes. With
+  // the global (airframe) axes pitched by theta about y, gravity in them is g (sin theta, 0,
+  // -cos theta) and the support holds (-m g sin theta, 0, m g cos theta); rolled by phi about x,
+  // g (0, -sin phi, -cos phi) and the support (0, m g sin phi, m g cos phi).
+  const double m = 10.0, g = 9.81;
+  auto model = [&](const std::string& frame, const std::string& controls) {
+    return "[global_frame]\ngravity = [0.0, 0.0, -9.81]\n" + frame +
+           "[[nodes]]\nname = \"cg\"\n[[elements]]\ntype = \"rigid_body_mass\"\nnode = \"cg\"\nmass = 10.0\n"
+           "[[constraints]]\ntype = \"fix\"\nnode = \"cg\"\n"
+           // (a free DOF for static to solve)
+           "[[nodes]]\nname = \"p\"\nkind = \"scalar\"\n[[elements]]\ntype = \"spring\"\nnodes = [\"p\"]\nk = 1.0\n" +
+           controls + "[[analyses]]\ntype = \"static\"\n";
+  };
+  Session s;
+  auto reaction = [&](const std::filesystem::path& out, const std::string& dof) {
+    const auto t = read_csv(out / "reactions.csv");
+    for (std::size_t r = 0; r < t.rows.size(); ++r)
+      if (t.text(r, "node") == "cg" && t.text(r, "dof") == dof) return t.number(r, "reaction");
+    FAIL("no reaction at cg." << dof);
+    return 0.0;
+  };
+  const double theta = 0.2, phi = 0.3;
+  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
+           {"written", model("pitch = 0.2\n", "")},
+           {"controlled", model("", "[[controls]]\nname = \"attitude\"\nunit = \"deg\"\nvalue = 11.459155902616464\ndrives = [\"global_frame.pitch\"]\n"
+                                     "gains = [0.017453292519943295]\n")}}) {
+    INFO(name);
+    const auto out = s.run(text, "pitched_" + name);
+    CHECK(std::abs(reaction(out, "ux") + m * g * std::sin(theta)) < 1e-12 * m * g);
+    CHECK(std::abs(reaction(out, "uy")) < 1e-12 * m * g);
+    CHECK(std::abs(reaction(out, "uz") - m * g * std::cos(theta)) < 1e-12 * m * g);
+  }
+  const auto rolled = s.run(model("roll = 0.3\n", ""), "rolled");
+  CHECK(std::abs(reaction(rolled, "ux")) < 1e-12 * m * g);
+  CHECK(std::abs(reaction(rolled, "uy") - m * g * std::sin(phi)) < 1e-12 * m * g);
+  CHECK(std::abs(reaction(rolled, "uz") - m * g * std::cos(phi)) < 1e-12 * m * g);
+  // A sweep sets an entry of the flight velocity: in a steady turn (angular rate 1 rad/s about z)
+  // the support holds the centripetal load m (w x V), here m V along y.
+  const auto swept = s.run(model("angular_rate = [0.0, 0.0, 1.0]\n", "") + "[sweep]\nparameter = \"global_frame.velocity[0]\"\nvalues = [-10.0, -20.0]\n",
+                           "speed_sweep");
+  CHECK(std::abs(reaction(swept / "point_001", "uy") - m * -10.0) < 1e-12 * m * 10);
+  CHECK(std::abs(reaction(swept / "point_002", "uy") - m * -20.0) < 1e-12 * m * 20);
+  // A drive of the global frame names pitch or roll only.
+  CHECK_THROWS_WITH(s.run(model("", "[[controls]]\nname = \"a\"\ndrives = [\"global_frame.yaw\"]\n"), "bad_attitude"),
+                    Catch::Contains("the global frame's driven parameters are 'pitch' and 'roll'"));
+}
+
+TEST_CASE("a continued sweep starts each point from the previous point's final state; continuation = false from rest") {
+  // m q'' + k q = f from rest: 20 steps of 0.05 s. Continued, point 2 starts where point 1 ended
+  // (its first row is point 1's last, exactly: the state is copied); otherwise from q = 0.
+  const std::string model =
+      "[[nodes]]\nname = \"a\"\nkind = \"scalar\"\n"
+      "[[elements]]\ntype = \"spring\"\nname = \"s1\"\nnodes = [\"a\"]\nk = 100.0\n"
+      "[[elements]]\ntype = \"direct_matrix\"\nname = \"m\"\ndofs = [\"a.q\"]\nM = [[2.0]]\nforce = [50.0]\n"
+      "[[analyses]]\ntype = \"transient\"\ntime_step = 0.05\nsteps = 20\n"
+      "[sweep]\nparameter = \"s1.k\"\nvalues = [100.0, 100.0]\n";
+  Session s;
+  for (bool continued : {true, false}) {
+    const auto out = s.run(model + (continued ? "" : "continuation = false\n"), continued ? "continued" : "from_rest");
+    const auto p1 = read_csv(out / "point_001" / "time_history.csv"), p2 = read_csv(out / "point_002" / "time_history.csv");
+    const double end1 = p1.number(p1.rows.size() - 1, "a.q");
+    REQUIRE(std::abs(end1) > 0.1);  // the load moved the mass (static deflection 0.5)
+    INFO("continued " << continued << ": point 1 ends at " << end1 << ", point 2 starts at " << p2.number(0, "a.q"));
+    CHECK(p2.number(0, "a.q") == (continued ? end1 : 0.0));
+  }
+}
+
 TEST_CASE("rotating beam example swept over lambda: tracked flap modes match Wright et al. (1982) within 0.05 %") {
   // examples/rotating_beam in nondimensional units (lambda = Omega); --sweep rotor.omega=0,3,6,12.
   // Published first/second flap (Wright, Smith, Thresher & Wang, J. Appl. Mech. 1982; Hodges &

@@ -38,7 +38,7 @@ std::string doc(const ModelInfo& m) {
   if (!m.decl.deprecated.empty()) out += "deprecated: " + m.decl.deprecated + "\n";
   out += "\nparameters:\n";
   for (const auto& p : m.decl.params) {
-    out += fmt::format("  {:<14} {:<20} unit: {:<8} default: {:<14} range: {}\n      {}\n", p.name, to_string(p.type),
+    out += fmt::format("  {:<14} {:<20} unit: {:<8} default: {:<14} range: {}\n      {}\n", p.name, p.type_text(),
                        p.unit.empty() ? "-" : p.unit, p.required() ? "(required)" : to_toml(*p.default_value),
                        p.range_text().empty() ? "-" : p.range_text(), p.doc);
   }

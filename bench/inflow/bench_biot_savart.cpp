@@ -10,7 +10,7 @@
 #include <string>
 #include <thread>
 
-#include <rotorkit/biot_savart.hpp>
+#include <rotorkit/numerics/biot_savart.hpp>
 
 #include "load_average.hpp"
 

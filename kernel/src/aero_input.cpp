@@ -31,7 +31,7 @@ const ParamList& aero_spec() {
       text("kind", "rotor (a rotor subsystem's blade, replicated per blade; the default there), wing (the default elsewhere) or aerobody")
           .def(std::string()),
       text("primitive", "the primitive of this subsystem the component is attached to"),
-      texts("nodes", "six-DOF nodes of the primitive forming its structural line (default: all of them; coincident ones: the last written)")
+      node_names("nodes", "six-DOF nodes of the primitive forming its structural line (default: all of them; coincident ones: the last written)")
           .def(std::vector<std::string>{}),
       text("link", "interpolate: an ACP moves with the node line's point at its span position; nearest: rigidly with the nearest node")
           .one_of({"interpolate", "nearest"})

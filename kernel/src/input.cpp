@@ -32,6 +32,11 @@ std::string SourceLocation::str() const {
 
 std::string InstanceInput::describe() const { return fmt::format("{} '{}' ({})", interface, name, type); }
 
+const SourceLocation& InstanceInput::where_of(const std::string& key) const {
+  auto it = key_where.find(key);
+  return it == key_where.end() ? where : it->second;
+}
+
 std::string fnv1a64_hex(const std::string& bytes) {
   std::uint64_t h = 1469598103934665603ull;
   for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
@@ -68,9 +73,13 @@ const ParamList& rotor_spec() {
 
 const ParamList& global_frame_spec() {
   static const ParamList spec = {
-      reals("velocity", "m/s", "steady velocity of the global frame (the flight velocity), global axes").size(3).def(std::vector<double>{0, 0, 0}),
+      reals("velocity", "m/s", "steady velocity of the global frame (the flight velocity), heading axes (the global axes before roll and pitch)")
+          .size(3)
+          .def(std::vector<double>{0, 0, 0}),
       reals("angular_rate", "rad/s", "steady angular rate of the global frame (turn, pull-up), global axes").size(3).def(std::vector<double>{0, 0, 0}),
-      reals("gravity", "m/s^2", "acceleration of gravity in global axes, e.g. [0, 0, -9.81] with z up").size(3).def(std::vector<double>{0, 0, 0}),
+      reals("gravity", "m/s^2", "acceleration of gravity in heading axes, e.g. [0, 0, -9.81] with z up").size(3).def(std::vector<double>{0, 0, 0}),
+      real("roll", "rad", "attitude: the global (airframe) axes turned from the heading axes by this about x, then by pitch about y").def(0.0),
+      real("pitch", "rad", "attitude: rotation of the global axes about y after roll (right-handed; with x aft, z up: nose up)").def(0.0),
   };
   return spec;
 }
@@ -98,15 +107,15 @@ class Reader {
     ModelInput m;
     m.input_hash = fnv1a64_hex(text);
     check_keys(root, {"title", "plugins", "global_frame", "nodes", "elements", "constraints", "subsystems", "analyses", "sweep", "controls"}, "the model");
-    if (auto g = root["global_frame"]) {
+    if (auto sw = root["sweep"]) m.sweep = read_sweep(*sw.node());
+    if (override_value) apply(root, *override_value, m.sweep ? m.sweep->where : SourceLocation{file_});
+    if (auto g = root["global_frame"]) {  // after the sweep's value is set: it may be the flight speed
       const auto* t = g.as_table();
       if (!t) fail(*g.node(), "'global_frame' must be a table ([global_frame])");
       Params p = read_params(*t, global_frame_spec(), {}, "[global_frame]");
       m.global_frame = {Eigen::Vector3d(p.reals("velocity").data()), Eigen::Vector3d(p.reals("angular_rate").data()),
-                        Eigen::Vector3d(p.reals("gravity").data())};
+                        Eigen::Vector3d(p.reals("gravity").data()), p.real("roll"), p.real("pitch")};
     }
-    if (auto sw = root["sweep"]) m.sweep = read_sweep(*sw.node());
-    if (override_value) apply(root, *override_value, m.sweep ? m.sweep->where : SourceLocation{file_});
     if (auto t = root["title"]) m.title = expect_string(*t.node(), "title");
     if (auto p = root["plugins"]) {
       const auto* arr = p.as_array();
@@ -152,9 +161,11 @@ class Reader {
         real("start", "1", "first value (with stop and count)").def(0.0),
         real("stop", "1", "last value (with start and count)").def(0.0),
         integer("count", "1", "number of equally spaced values from start to stop").min(0).def(0L),
+        flag("continuation", "start each point from the previous one (its final state and the controls a trim left); false: every point from rest")
+            .def(true),
     };
     Params p = read_params(*t, spec, {}, "[sweep]");
-    SweepInput s{p.text("parameter"), p.reals("values"), "", where(*t)};
+    SweepInput s{p.text("parameter"), p.reals("values"), "", where(*t), p.flag("continuation")};
     for (const std::string& one : split_parameters(s.parameter))
       if (one.find('.') == std::string::npos || one.front() == '.' || one.back() == '.')
         fail(*t, fmt::format("[sweep]: parameter '{}' must be \"<subsystem or instance name>.<key>\"", one));
@@ -198,11 +209,34 @@ class Reader {
           }
       }
     };
-    search(root);
+    if (name == "global_frame") {  // [global_frame] (written or not): a flight speed or attitude sweep
+      if (!root["global_frame"]) root.insert_or_assign("global_frame", toml::table{});
+      target = root["global_frame"].as_table();
+    } else {
+      search(root);
+    }
     if (!target)
-      throw Error(fmt::format("{}: sweep parameter '{}': no subsystem, element, constraint, analysis or control is named '{}'", at.str(),
-                              o.parameter, name));
+      throw Error(fmt::format("{}: sweep parameter '{}': no subsystem, element, constraint, analysis or control is named '{}' (nor is it "
+                              "global_frame)",
+                              at.str(), o.parameter, name));
     const double v = o.value;
+    // "key[i]": entry i of a list (e.g. global_frame.velocity[0], the flight speed).
+    if (const auto open = key.find('['); open != std::string::npos) {
+      const std::string list = key.substr(0, open), index = key.substr(open + 1, key.size() - open - 2);
+      if (key.back() != ']' || index.empty() || index.find_first_not_of("0123456789") != std::string::npos)
+        throw Error(fmt::format("{}: sweep parameter '{}': expected \"<name>.<key>[i]\" for entry i of a list", at.str(), o.parameter));
+      toml::array* arr = (*target)[list].as_array();
+      if (!arr && name == "global_frame") {  // an unwritten vector of the global frame: its default, zero
+        target->insert_or_assign(list, toml::array{0.0, 0.0, 0.0});
+        arr = (*target)[list].as_array();
+      }
+      const std::size_t i = std::stoul(index);
+      if (!arr || i >= arr->size())
+        throw Error(fmt::format("{}: sweep parameter '{}': '{}' is not written as a list with an entry {} (write it in full)", at.str(),
+                                o.parameter, list, i));
+      arr->replace(arr->begin() + static_cast<std::ptrdiff_t>(i), v);
+      return;
+    }
     if ((*target)[key].is_integer() && v == std::floor(v))
       target->insert_or_assign(key, static_cast<int64_t>(v));
     else
@@ -244,6 +278,12 @@ class Reader {
         if (d.key.back() != ']' || index.empty() || index.find_first_not_of("0123456789") != std::string::npos)
           fail(t, fmt::format("control '{}': drive '{}': {}", c.name, text, usage));
         d.index = std::stoi(index), d.key = d.key.substr(0, open);
+      }
+      if (d.instance == "global_frame") {  // the airframe's attitude (free-flight trim)
+        if ((d.key != "pitch" && d.key != "roll") || d.index >= 0)
+          fail(t, fmt::format("control '{}': drive '{}': the global frame's driven parameters are 'pitch' and 'roll'", c.name, text));
+        c.drives.push_back(d);
+        continue;
       }
       const InstanceInput* target = nullptr;
       std::vector<std::string> names;
@@ -411,6 +451,7 @@ class Reader {
         fail(v->source().begin.line > 0 ? *v : static_cast<const toml::node&>(t),
              fmt::format("{}: '{}' is no longer a parameter: {}", in.describe(), key, why));
     in.params = read_params(t, info->decl.params, {"type", "name"}, in.describe());
+    for (const auto& [k, v] : t) in.key_where[std::string(k.str())] = where(v);
     return in;
   }
 
@@ -463,16 +504,15 @@ class Reader {
         const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
         auto rename = [&](const std::string& n) { return blade_nodes.count(n) ? n + suffix : n; };
         auto copy_instance = [&](InstanceInput e) {
-          // A text parameter with fixed choices (e.g. rigid_blade's hinge = "lag") is a keyword,
-          // never a node name, even when a blade node happens to be called the same.
-          std::set<std::string> keywords;
+          // Only parameters declared as node names (rk::node_name, rk::node_names) name nodes.
+          std::set<std::string> node_params;
           for (const auto& spec : registry_.find(e.interface, e.type).decl.params)
-            if (!spec.choices.empty()) keywords.insert(spec.name);
+            if (spec.refers == ParamRef::node) node_params.insert(spec.name);
           std::map<std::string, ParamValue> values;
           std::map<std::string, bool> given;
           for (const auto& [key, v] : e.params.values()) {
             ParamValue nv = v;
-            if (keywords.count(key) == 0) {
+            if (node_params.count(key)) {
               if (auto s = std::get_if<std::string>(&nv)) *s = rename(*s);
               if (auto t = std::get_if<std::vector<std::string>>(&nv))
                 for (auto& s : *t) s = rename(s);
@@ -527,6 +567,29 @@ class Reader {
     std::vector<const InstanceInput*> analyses;
     for (const auto& a : m.analyses) analyses.push_back(&a);
     check_unique(analyses);
+    // Every value of a node-name parameter names a node of the model.
+    std::vector<std::string> names;
+    for (const auto& [name, _] : nodes) names.push_back(name);
+    auto check_nodes = [&](const std::vector<const InstanceInput*>& list) {
+      for (const auto* in : list)
+        for (const auto& spec : registry_.find(in->interface, in->type).decl.params) {
+          if (spec.refers != ParamRef::node) continue;
+          std::vector<std::string> values;
+          if (spec.type == ParamType::texts)
+            values = in->params.texts(spec.name);
+          else
+            values = {in->params.text(spec.name)};
+          for (const auto& v : values)
+            if (!v.empty() && nodes.count(v) == 0) {
+              const std::string near = closest_match(v, names);
+              throw Error(fmt::format("{}: {}: '{}' names node '{}', which the model does not define{}", in->where_of(spec.name).str(),
+                                      in->describe(), spec.name, v, near.empty() ? "" : fmt::format(" (did you mean '{}'?)", near)));
+            }
+        }
+    };
+    check_nodes(m.all_elements());
+    check_nodes(m.all_constraints());
+    check_nodes(analyses);
   }
 
   std::string file_;
@@ -613,6 +676,18 @@ Params controlled_params(const ModelInput& m, const Registry& registry, const In
   return Params(std::move(*changed), std::move(given));
 }
 
+Eigen::Matrix3d GlobalFrameInput::axes() const {
+  return (Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX())).toRotationMatrix();
+}
+
+GlobalFrameInput controlled_global_frame(const ModelInput& m, const std::vector<double>* values) {
+  GlobalFrameInput g = m.global_frame;
+  for (std::size_t c = 0; c < m.controls.size(); ++c)
+    for (const auto& d : m.controls[c].drives)
+      if (d.instance == "global_frame") (d.key == "pitch" ? g.pitch : g.roll) += d.gain * (values ? (*values)[c] : m.controls[c].value);
+  return g;
+}
+
 namespace {
 
 void write_instance(std::ostringstream& out, const std::string& table, const InstanceInput& in) {
@@ -668,9 +743,9 @@ std::string export_model(const ModelInput& m) {
   if (!m.plugins.empty()) out << "plugins = " << to_toml(m.plugins) << "\n";
   auto vec = [](const Eigen::Vector3d& v) { return to_toml(std::vector<double>{v.x(), v.y(), v.z()}); };
   const auto& g = m.global_frame;
-  if (!g.velocity.isZero(0) || !g.angular_rate.isZero(0) || !g.gravity.isZero(0))
+  if (!g.velocity.isZero(0) || !g.angular_rate.isZero(0) || !g.gravity.isZero(0) || g.roll != 0 || g.pitch != 0)
     out << "global_frame = { velocity = " << vec(g.velocity) << ", angular_rate = " << vec(g.angular_rate) << ", gravity = " << vec(g.gravity)
-        << " }\n";
+        << ", roll = " << to_toml(g.roll) << ", pitch = " << to_toml(g.pitch) << " }\n";
   write_group(out, m.vehicle, "", m);
   for (const auto& a : m.analyses) write_instance(out, "analyses", a);
   for (const auto& c : m.controls) {
@@ -680,7 +755,9 @@ std::string export_model(const ModelInput& m) {
     out << "\n[[controls]]\nname = " << to_toml(c.name) << "\nunit = " << to_toml(c.unit) << "\nvalue = " << to_toml(c.value)
         << "\ndrives = " << to_toml(drives) << "\ngains = " << to_toml(gains) << "\n";
   }
-  if (m.sweep) out << "\n[sweep]\nparameter = " << to_toml(m.sweep->parameter) << "\nvalues = " << to_toml(m.sweep->values) << "\n";
+  if (m.sweep)
+    out << "\n[sweep]\nparameter = " << to_toml(m.sweep->parameter) << "\nvalues = " << to_toml(m.sweep->values)
+        << "\ncontinuation = " << (m.sweep->continuation ? "true" : "false") << "\n";
   return out.str();
 }
 
@@ -698,7 +775,7 @@ std::string toml_template(const std::string& interface, const std::string& type,
     out << " }\n";
     for (const auto& s : spec) {
       std::string range = s.range_text();
-      out << "# " << s.name << (s.required() ? " (required)" : "") << ": " << s.doc << " [" << to_string(s.type)
+      out << "# " << s.name << (s.required() ? " (required)" : "") << ": " << s.doc << " [" << s.type_text()
           << (s.unit.empty() ? "" : ", " + s.unit) << (range.empty() ? "" : ", " + range) << "]\n";
     }
     return out.str();
@@ -707,7 +784,7 @@ std::string toml_template(const std::string& interface, const std::string& type,
   out << "[[" << (t != table.end() ? t->second : interface) << "]]\ntype = \"" << type << "\"\nname = \"my_" << type << "\"\n";
   for (const auto& s : spec) {
     std::string range = s.range_text();
-    out << "# " << s.doc << " [" << to_string(s.type) << (s.unit.empty() ? "" : ", " + s.unit) << (range.empty() ? "" : ", " + range)
+    out << "# " << s.doc << " [" << s.type_text() << (s.unit.empty() ? "" : ", " + s.unit) << (range.empty() ? "" : ", " + range)
         << "]\n";
     if (s.required())
       out << s.name << " = # required\n";

@@ -138,8 +138,9 @@ AssembledModel::AssembledModel(const ModelInput& input, const Registry& registry
                   ExitCode::internal_error);
     control_values_ = *control_values;
   }
-  frames_.push_back({"global", nullptr, &input.global_frame});
-  for (const auto& r : input.rotors) frames_.push_back({r.name, &r, &input.global_frame});
+  global_frame_ = controlled_global_frame(input, &control_values_);
+  frames_.push_back({"global", nullptr, &global_frame_});
+  for (const auto& r : input.rotors) frames_.push_back({r.name, &r, &global_frame_});
   auto frame_index = [&](const std::string& name) {
     for (std::size_t i = 0; i < frames_.size(); ++i)
       if (frames_[i].name == name) return static_cast<int>(i);
@@ -360,14 +361,15 @@ FrameMotion AssembledModel::frame_motion(const std::string& frame, double t) con
   throw Error(fmt::format("the model has no frame '{}'", frame));
 }
 
-// The global frame moves steadily (velocity V, angular rate w_g, gravity g, all in global axes);
+// The global frame moves steadily (velocity V, angular rate w_g, gravity g, all in global axes:
+// V and g turned from the heading axes they are written in by the attitude);
 // a rotor frame turns with O(t) = R0 R_z(dir Omega t) about its hub h, R0 taking z to the shaft:
 //   omega_F = O^T w_g + dir Omega e_z,   omega_dot_F = O^T (w_g x (O dir Omega e_z)),
 //   a_F = O^T (w_g x V - g + w_g x (w_g x h)),   v_F = O^T (V + w_g x h)   (in the frame's axes).
 // Gravity enters as an origin acceleration of -g.
 FrameMotion AssembledModel::Frame::at(double t) const {
   FrameMotion f;
-  const Eigen::Vector3d w = global->angular_rate, V = global->velocity, a = w.cross(V) - global->gravity;
+  const Eigen::Vector3d w = global->angular_rate, V = global->velocity_in_axes(), a = w.cross(V) - global->gravity_in_axes();
   if (!rotor) {
     f.omega = w, f.origin_velocity = V, f.origin_acceleration = a;
     return f;
@@ -651,7 +653,7 @@ int AssembledModel::independent_of(int full_dof) const { return independent_of_.
 
 }  // namespace rk
 
-// Per-element residuals and the blades' nodes: what internal loads (sdk rotorkit/blade_loads.hpp)
+// Per-element residuals and the blades' nodes: what internal loads (rotorkit/numerics/blade_loads.hpp)
 // are computed from. Each element is evaluated as in assembly (its local state, its frame's motion
 // in its axes) and its node rows turned back into the nodes' own DOF axes, R_node = G^T R_element.
 namespace rk {

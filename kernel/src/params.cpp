@@ -22,6 +22,12 @@ const char* to_string(ParamType t) {
   return "?";
 }
 
+std::string ParamSpec::type_text() const {
+  if (refers == ParamRef::node) return type == ParamType::texts ? "array of node names" : "node name";
+  if (refers == ParamRef::file) return "file path";
+  return to_string(type);
+}
+
 namespace {
 
 std::string number(double v) {

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -22,6 +23,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Where a pipeline ends (and the next point of a continued sweep starts): the state, and the
+// controls an analysis set (a trim), if any.
+struct PipelineEnd {
+  SystemState state;
+  std::optional<Eigen::VectorXd> controls;
+};
+
 class RunContext final : public AnalysisContext {
  public:
   RunContext(const System& system, OutputSink& out, std::function<void(const std::string&)> progress)
@@ -32,7 +40,20 @@ class RunContext final : public AnalysisContext {
   void set_controls(const Eigen::VectorXd& u) override {
     moved_ = system_->at_controls(u);
     system_ = moved_.get();
+    controls_ = u;
   }
+  // Start from where another pipeline ended: its state when the DOFs are the same, its controls
+  // when it set some and the model has as many.
+  void start_from(const PipelineEnd& end) {
+    if (end.state.q.size() == state_.q.size()) {
+      state_ = end.state;
+      state_.time = 0.0;  // each point's analyses start their own time
+    } else {
+      spdlog::debug("continuation: {} DOFs here, {} at the previous point: starting from rest", state_.q.size(), end.state.q.size());
+    }
+    if (end.controls && end.controls->size() == static_cast<Eigen::Index>(system_->controls().size())) set_controls(*end.controls);
+  }
+  PipelineEnd end() const { return {state_, controls_}; }
   SystemState& state() override { return state_; }
   OutputSink& output() override { return out_; }
   void progress(const std::string& line) override {
@@ -45,6 +66,7 @@ class RunContext final : public AnalysisContext {
   std::shared_ptr<const System> moved_;  // the model at the controls an analysis set (trim)
   OutputSink& out_;
   SystemState state_;
+  std::optional<Eigen::VectorXd> controls_;
   std::function<void(const std::string&)> progress_;
 };
 
@@ -89,11 +111,14 @@ struct Timing {
   double seconds;
 };
 
-// Run the model's analyses in order on one shared state, writing through `out`.
+// Run the model's analyses in order on one shared state, writing through `out`; from `start`
+// when given (a continued sweep's previous point), leaving where it ended in `end`.
 std::vector<Timing> run_pipeline(const ModelInput& input, const AssembledModel& model, OutputSink& out, const Registry& registry,
-                                 const std::function<void(const std::string&)>& progress) {
+                                 const std::function<void(const std::string&)>& progress, const PipelineEnd* start = nullptr,
+                                 PipelineEnd* end = nullptr) {
   using clock = std::chrono::steady_clock;
   RunContext ctx(model, out, progress);
+  if (start) ctx.start_from(*start);
   std::vector<Timing> timings;
   NoNodesContext bctx(input.file.parent_path().empty() ? "." : input.file.parent_path());
   for (const auto& a : input.analyses) {
@@ -128,6 +153,7 @@ std::vector<Timing> run_pipeline(const ModelInput& input, const AssembledModel& 
     }
     timings.push_back({a.name, a.type, std::chrono::duration<double>(clock::now() - ta).count()});
   }
+  if (end) *end = ctx.end();
   return timings;
 }
 
@@ -232,13 +258,16 @@ fs::path run_model(const fs::path& model_file, const RunOptions& options, Regist
       // point_NNN/; the modes of all points tracked and written as sweep_modes.csv and plots.
       const SweepInput& sweep = *input.sweep;
       SweepCollector collector(sweep);
+      std::optional<PipelineEnd> previous;
       for (std::size_t i = 0; i < sweep.values.size(); ++i) {
         const ParameterOverride o{sweep.parameter, sweep.values[i]};
         if (options.progress) options.progress(fmt::format("sweep: point {}/{}: {} = {}", i + 1, sweep.values.size(), sweep.parameter, o.value));
         ModelInput point = read_model(model_file, registry, loader, &o);
         AssembledModel point_model(point, registry);
         PrefixSink sink(out, fmt::format("point_{:03}/", i + 1));
-        auto t = run_pipeline(point, point_model, sink, registry, options.progress);
+        PipelineEnd end;
+        auto t = run_pipeline(point, point_model, sink, registry, options.progress, previous ? &*previous : nullptr, &end);
+        if (sweep.continuation) previous = std::move(end);
         for (auto& x : t) x.name = fmt::format("{}@{}", x.name, i + 1);
         timings.insert(timings.end(), t.begin(), t.end());
         collector.add(o.value, sink, point_model);

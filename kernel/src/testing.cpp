@@ -63,6 +63,12 @@ Csv read_csv(const fs::path& file) {
   return csv;
 }
 
+std::vector<double> sweep_points(std::initializer_list<double> points) {
+  const char* short_run = std::getenv("ROTORKIT_TEST_SHORT");
+  if (short_run && *short_run && points.size() > 0) return {*points.begin()};
+  return std::vector<double>(points);
+}
+
 Session::Session() {
   loader.load_default_plugins();
   folder_ = unique_temp_folder("rotorkit-test");

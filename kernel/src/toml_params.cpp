@@ -6,11 +6,14 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <filesystem>
 
 #include "rotorkit/error.hpp"
 #include "rotorkit/registry.hpp"
 
 namespace rk {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -135,6 +138,19 @@ Params read_params(const toml::table& t, const ParamList& spec, const std::vecto
     }
     ParamValue value = convert(at, v, *s, context);
     if (auto why = s->violation(value); !why.empty()) at.fail(v, fmt::format("{}: '{}' {}", context, s->name, why));
+    // A file is looked for beside the file that names it (when that is a file: not for text
+    // read from elsewhere, whose models resolve paths themselves).
+    if (s->refers == ParamRef::file)
+      if (const auto* path = std::get_if<std::string>(&value); path && !path->empty()) {
+        std::error_code ec;
+        const fs::path written(file), named(*path);
+        if (fs::is_regular_file(written, ec)) {
+          const fs::path full = named.is_absolute() ? named : written.parent_path() / named;
+          if (!fs::is_regular_file(full, ec))
+            at.fail(v, fmt::format("{}: '{}' names the file '{}', which {} (looked for {})", context, s->name, *path,
+                                   fs::exists(full, ec) ? "is not a regular file" : "does not exist", full.string()));
+        }
+      }
     values[s->name] = std::move(value);
     given[s->name] = true;
   }

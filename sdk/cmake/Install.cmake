@@ -1,9 +1,10 @@
 # Install the kernel, the sdk headers, the CLI, the built-in plugins and the CMake package,
 # so that find_package(rotorkit) + rotorkit_add_plugin(...) builds an out-of-tree plugin.
 include(CMakePackageConfigHelpers)
-install(TARGETS rotorkit rotorkit_cli EXPORT rotorkitTargets
+install(TARGETS rotorkit rotorkit_numerics rotorkit_cli EXPORT rotorkitTargets
         LIBRARY DESTINATION lib RUNTIME DESTINATION bin)
-install(DIRECTORY ${CMAKE_SOURCE_DIR}/sdk/include/ ${CMAKE_SOURCE_DIR}/kernel/include/ DESTINATION include)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/sdk/include/ ${CMAKE_SOURCE_DIR}/kernel/include/ ${CMAKE_SOURCE_DIR}/kernel/numerics/include/
+        DESTINATION include)
 get_property(_plugins GLOBAL PROPERTY ROTORKIT_PLUGINS)
 install(TARGETS ${_plugins} LIBRARY DESTINATION lib/rotorkit)
 install(EXPORT rotorkitTargets NAMESPACE rotorkit:: DESTINATION lib/cmake/rotorkit)

@@ -1,4 +1,4 @@
-# rotorkit_add_plugin(NAME SOURCES a.cpp ... [TESTS test_a.cpp ...])
+# rotorkit_add_plugin(NAME SOURCES a.cpp ... [TESTS test_a.cpp ...] [LIBRARIES lib ...])
 #
 # Builds one plugin library (lib<NAME>.so, loadable, never linked against), its Catch2 tests,
 # and a `rotorkit conform` test of it. The same function serves in-tree plugins and out-of-tree
@@ -47,7 +47,7 @@ function(rotorkit_add_test_executable target)
 endfunction()
 
 function(rotorkit_add_plugin name)
-  cmake_parse_arguments(P "" "" "SOURCES;TESTS" ${ARGN})
+  cmake_parse_arguments(P "" "" "SOURCES;TESTS;LIBRARIES" ${ARGN})
   if(NOT P_SOURCES)
     message(FATAL_ERROR "rotorkit_add_plugin(${name}): give SOURCES")
   endif()
@@ -62,7 +62,8 @@ function(rotorkit_add_plugin name)
     endforeach()
   endif()
   add_library(${name} MODULE ${P_SOURCES})
-  target_link_libraries(${name} PRIVATE rotorkit::kernel)
+  # LIBRARIES: what the plugin links besides the kernel, e.g. rotorkit::numerics (its tests too).
+  target_link_libraries(${name} PRIVATE rotorkit::kernel ${P_LIBRARIES})
   set_target_properties(${name} PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
                                            INSTALL_RPATH "$ORIGIN/..")
   if(DEFINED ROTORKIT_PLUGIN_OUTPUT_DIR)
@@ -75,6 +76,7 @@ function(rotorkit_add_plugin name)
   if(BUILD_TESTING OR ROTORKIT_BUILD_TESTS)
     if(P_TESTS)
       rotorkit_add_test_executable(test_${name} ${P_TESTS})
+      target_link_libraries(test_${name} PRIVATE ${P_LIBRARIES})
       target_compile_definitions(test_${name} PRIVATE ROTORKIT_PLUGIN_FILE="$<TARGET_FILE:${name}>"
                                                       ROTORKIT_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
       add_dependencies(test_${name} ${name})

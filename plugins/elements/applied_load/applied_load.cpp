@@ -133,7 +133,7 @@ class AppliedLoad final : public rk::Element {
  public:
   static rk::ParamList params() {
     rk::ParamList p = {
-        rk::text("node", "loaded node (discrete load)").def(std::string("")),
+        rk::node_name("node", "loaded node (discrete load)").def(std::string("")),
         rk::reals("force", "N", "force F0 in the axes chosen by 'frame' (scalar node: generalised force in the first entry)")
             .size(3)
             .def(std::vector<double>{0, 0, 0}),
@@ -141,7 +141,7 @@ class AppliedLoad final : public rk::Element {
         rk::text("frame", "axes of the load: global (the node frame's fixed axes), inertial, node (rotates with the node's small rotation) or follower (finite rotation)")
             .one_of({"global", "inertial", "node", "follower"})
             .def(std::string("global")),
-        rk::texts("nodes", "chain of six-DOF nodes carrying a distributed line load (instead of 'node')").def(std::vector<std::string>{}),
+        rk::node_names("nodes", "chain of six-DOF nodes carrying a distributed line load (instead of 'node')").def(std::vector<std::string>{}),
         rk::reals("line_load", "N/m", "line load per unit length at the first node of 'nodes', global axes").size(3).def(std::vector<double>{0, 0, 0}),
         rk::reals("line_load_end", "N/m", "line load at the last node of 'nodes' (linear in arc length between; empty: equal to line_load)")
             .size(0, 3)

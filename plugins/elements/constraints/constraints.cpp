@@ -19,7 +19,7 @@ class Fix final : public rk::Constraint {
  public:
   static rk::ParamList params() {
     return {
-        rk::text("node", "constrained node"),
+        rk::node_name("node", "constrained node"),
         rk::texts("dofs", "DOFs to fix: any of ux, uy, uz, rx, ry, rz (q on scalar nodes), or \"all\"").size(1, 6).def(std::vector<std::string>{"all"}),
         rk::reals("values", "m or rad", "prescribed values, one per DOF (empty: all zero)").def(std::vector<double>{}),
     };
@@ -51,7 +51,7 @@ class LinearMpc final : public rk::Constraint {
  public:
   static rk::ParamList params() {
     return {
-        rk::texts("nodes", "node of each term").size(1, 1000),
+        rk::node_names("nodes", "node of each term").size(1, 1000),
         rk::texts("dofs", "DOF of each term (ux, uy, uz, rx, ry, rz; q on scalar nodes)").size(1, 1000),
         rk::reals("coefficients", "1", "coefficient of each term").size(1, 1000),
         rk::real("rhs", "m or rad", "right-hand side").def(0.0),
@@ -86,7 +86,7 @@ class Gear final : public rk::Constraint {
  public:
   static rk::ParamList params() {
     return {
-        rk::texts("nodes", "driving node, then driven node").size(2),
+        rk::node_names("nodes", "driving node, then driven node").size(2),
         rk::texts("dofs", "rotation of each node: rx, ry or rz on a six-DOF node, q on a scalar node").size(2).def(std::vector<std::string>{"q", "q"}),
         rk::real("ratio", "1", "speed ratio n = driven speed / driving speed (a reduction gear has n < 1)").positive(),
         rk::flag("reversed", "the driven shaft turns the opposite way (theta_driven = -n theta_driving)").def(false),
@@ -125,8 +125,8 @@ class RigidLink final : public rk::Constraint {
  public:
   static rk::ParamList params() {
     return {
-        rk::text("master", "node whose motion the slaves follow (six-DOF)"),
-        rk::texts("slaves", "nodes moving rigidly with the master (six-DOF)").size(1, 100000),
+        rk::node_name("master", "node whose motion the slaves follow (six-DOF)"),
+        rk::node_names("slaves", "nodes moving rigidly with the master (six-DOF)").size(1, 100000),
         rk::texts("dofs", "slave DOFs that are slaved: any of ux, uy, uz, rx, ry, rz, or \"all\"").size(1, 6).def(std::vector<std::string>{"all"}),
     };
   }
@@ -188,7 +188,7 @@ class Hinge final : public rk::Constraint {
  public:
   static rk::ParamList params() {
     return {
-        rk::texts("nodes", "the two coincident six-DOF nodes joined by the hinge").size(2),
+        rk::node_names("nodes", "the two coincident six-DOF nodes joined by the hinge").size(2),
         rk::reals("axis", "1", "hinge axis in global axes (the released rotation); normalised").size(3),
     };
   }
@@ -225,7 +225,7 @@ class ReleasedDofs final : public rk::Constraint {
  public:
   static rk::ParamList params() {
     return {
-        rk::texts("nodes", "the two coincident six-DOF nodes joined").size(2),
+        rk::node_names("nodes", "the two coincident six-DOF nodes joined").size(2),
         rk::texts("released", "DOFs left free between them: any of ux, uy, uz, rx, ry, rz (global axes)").size(1, 5),
     };
   }

@@ -14,7 +14,7 @@ class LinearBeam final : public rk::Element {
  public:
   static rk::ParamList params() {
     return {
-        rk::texts("nodes", "end nodes (six-DOF)").size(2),
+        rk::node_names("nodes", "end nodes (six-DOF)").size(2),
         rk::real("EA", "N", "axial stiffness").positive(),
         rk::real("EIy", "N m^2", "bending stiffness about local y (deflection along local z, e.g. flap)").positive(),
         rk::real("EIz", "N m^2", "bending stiffness about local z (deflection along local y, e.g. lag)").positive(),

@@ -22,7 +22,7 @@ class LoadHistory final : public rk::Element {
  public:
   static rk::ParamList params() {
     return {
-        rk::text("node", "loaded node"),
+        rk::node_name("node", "loaded node"),
         rk::text("dof", "loaded DOF: ux, uy, uz (force) or rx, ry, rz (moment); q on a scalar node").def(std::string("q")),
         rk::text("shape", "time function").one_of({"step", "ramp", "doublet", "pulse", "harmonic", "table"}),
         rk::real("amplitude", "N or N m", "amplitude A (scales the table values too)").def(1.0),

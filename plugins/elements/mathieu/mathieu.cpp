@@ -12,7 +12,7 @@ class Mathieu final : public rk::Element {
  public:
   static rk::ParamList params() {
     return {
-        rk::text("node", "scalar node carrying y"),
+        rk::node_name("node", "scalar node carrying y"),
         rk::real("a", "1", "Mathieu parameter a (mean stiffness in units of m omega^2)").def(0.0),
         rk::real("q", "1", "Mathieu parameter q (stiffness modulation: k = m omega^2 (a - 2 q cos 2 omega t))").def(0.0),
         rk::real("omega", "rad/s", "time scale omega: tau = omega t, stiffness period pi / omega").positive().def(1.0),

@@ -92,7 +92,7 @@ class NonlinearBeam final : public rk::Element {
  public:
   static rk::ParamList params() {
     return {
-        rk::texts("nodes", "end nodes A and B (six-DOF); the elastic axis runs straight from A to B").size(2),
+        rk::node_names("nodes", "end nodes A and B (six-DOF); the elastic axis runs straight from A to B").size(2),
         rk::real("EA", "N", "axial stiffness").positive(),
         rk::real("EI_flap", "N m^2", "flapwise bending stiffness (deflection normal to the chord, along the section's zeta axis)").positive(),
         rk::real("EI_lag", "N m^2", "lagwise (chordwise) bending stiffness about the tension centre (deflection along the chord)").positive(),

@@ -14,7 +14,7 @@ class Pendulum final : public rk::Element {
  public:
   static rk::ParamList params() {
     return {
-        rk::text("node", "scalar node carrying the swing angle theta (0 = hanging down)"),
+        rk::node_name("node", "scalar node carrying the swing angle theta (0 = hanging down)"),
         rk::real("mass", "kg", "point mass at the end of the rod").positive(),
         rk::real("length", "m", "rod length from the axis to the mass").positive(),
         rk::real("g", "m/s^2", "gravitational acceleration").non_negative().def(9.80665),

@@ -30,7 +30,7 @@ class RigidBlade final : public rk::Element {
  public:
   static rk::ParamList params() {
     return {
-        rk::texts("nodes", "the hub node (six-DOF) and the hinge-angle node (scalar)").size(2),
+        rk::node_names("nodes", "the hub node (six-DOF) and the hinge-angle node (scalar)").size(2),
         rk::text("hinge", "flap: the angle turns the blade about -y (positive lifts the tip to +z); lag: about +z (positive leads toward +y)")
             .one_of({"flap", "lag"})
             .def(std::string("flap")),

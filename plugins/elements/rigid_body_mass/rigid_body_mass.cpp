@@ -40,7 +40,7 @@ class RigidBodyMass final : public rk::Element {
  public:
   static rk::ParamList params() {
     return {
-        rk::text("node", "node the body is attached to"),
+        rk::node_name("node", "node the body is attached to"),
         rk::real("mass", "kg", "mass (on a scalar node: the generalised mass or inertia of its DOF)").non_negative(),
         rk::reals("inertia", "kg m^2", "inertia tensor about the CG in global axes: [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (products as tensor entries)")
             .size(6)

@@ -26,10 +26,10 @@ class RigidLagBlade final : public rk::Element {
  public:
   static rk::ParamList params() {
     return {
-        rk::text("hub", "six-DOF hub node whose ux, uy are the hub centre's in-plane translation (or give hub_x and hub_y)").def(std::string("")),
-        rk::text("hub_x", "scalar node: hub centre translation along x (with hub_y, instead of hub)").def(std::string("")),
-        rk::text("hub_y", "scalar node: hub centre translation along y").def(std::string("")),
-        rk::text("lag", "scalar node carrying the lag angle zeta (rad, about +z, 0 = radial)"),
+        rk::node_name("hub", "six-DOF hub node whose ux, uy are the hub centre's in-plane translation (or give hub_x and hub_y)").def(std::string("")),
+        rk::node_name("hub_x", "scalar node: hub centre translation along x (with hub_y, instead of hub)").def(std::string("")),
+        rk::node_name("hub_y", "scalar node: hub centre translation along y").def(std::string("")),
+        rk::node_name("lag", "scalar node carrying the lag angle zeta (rad, about +z, 0 = radial)"),
         rk::real("azimuth", "rad", "azimuth psi_k of this blade's hinge at t = 0, from +x about +z").def(0.0),
         rk::real("hinge_offset", "m", "distance e of the lag hinge from the hub centre").non_negative(),
         rk::real("mass", "kg", "blade mass m (outboard of the hinge)").positive(),

@@ -17,8 +17,8 @@ class RotatingNonrotating final : public rk::Element {
  public:
   static rk::ParamList params() {
     return {
-        rk::text("hub", "hub node of the rotor (in the rotor's frame, six-DOF)"),
-        rk::text("mast", "node it is attached to in the non-rotating frame (six-DOF)"),
+        rk::node_name("hub", "hub node of the rotor (in the rotor's frame, six-DOF)"),
+        rk::node_name("mast", "node it is attached to in the non-rotating frame (six-DOF)"),
         rk::flag("azimuth_dof", "leave the rotation about the shaft free (the rotor azimuth becomes a DOF, e.g. for a drive train)").def(false),
         rk::real("scale", "N/m", "scale of the multiplier equations, for conditioning: about the stiffness of the connected structure")
             .positive()

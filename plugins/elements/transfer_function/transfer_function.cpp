@@ -32,9 +32,9 @@ class TransferFunction final : public rk::Element, public rk::Feedthrough {
     return {
         rk::text("form", "\"dof\": the output is a DOF whose equation this is; \"force\": the output is a generalised force on a DOF")
             .one_of({"dof", "force"}).def(std::string("dof")),
-        rk::text("output_node", "node of the output DOF (form dof) or of the DOF the force acts on (form force)"),
+        rk::node_name("output_node", "node of the output DOF (form dof) or of the DOF the force acts on (form force)"),
         rk::text("output_dof", "output DOF: q on a scalar node, ux, uy, uz, rx, ry or rz on a six-DOF node").one_of(dof_names).def(std::string("q")),
-        rk::text("input_node", "node of the input DOF (another transfer function's output node chains them); empty: the input is `command` alone")
+        rk::node_name("input_node", "node of the input DOF (another transfer function's output node chains them); empty: the input is `command` alone")
             .def(std::string("")),
         rk::text("input_dof", "input DOF (as output_dof)").one_of(dof_names).def(std::string("q")),
         rk::flag("input_rate", "the input is the rate q' of the input DOF rather than its displacement").def(false),

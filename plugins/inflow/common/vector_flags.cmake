@@ -1,4 +1,4 @@
-# Flags for targets that run the Biot–Savart sums (rotorkit/biot_savart.hpp): `omp simd`
+# Flags for targets that run the Biot–Savart sums (rotorkit/numerics/biot_savart.hpp): `omp simd`
 # reductions without OpenMP's runtime, sqrt inlined as an instruction (-fno-math-errno), and
 # AVX2 + FMA when this machine has them (the CI machine is the same kind; checked in
 # /proc/cpuinfo at configure time, so a build elsewhere falls back to the baseline ISA).

@@ -1,4 +1,4 @@
-rotorkit_add_plugin(discrete_vortex_wake SOURCES discrete_vortex_wake.cpp TESTS test_discrete_vortex_wake.cpp)
+rotorkit_add_plugin(discrete_vortex_wake SOURCES discrete_vortex_wake.cpp TESTS test_discrete_vortex_wake.cpp LIBRARIES rotorkit::numerics)
 include(${CMAKE_CURRENT_SOURCE_DIR}/../common/vector_flags.cmake)
 rotorkit_inflow_vector_flags(discrete_vortex_wake)
 if(TARGET test_discrete_vortex_wake)

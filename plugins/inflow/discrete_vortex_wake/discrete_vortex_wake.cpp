@@ -1,7 +1,7 @@
 // Discrete vortex wake interference: the velocity induced at points by a set of straight vortex
 // filaments (a prescribed or free wake's segments, or any lattice), by the Biot–Savart law with
 // an optional Vatistas n = 2 core.
-#include <rotorkit/biot_savart.hpp>
+#include <rotorkit/numerics/biot_savart.hpp>
 #include <rotorkit/interference.hpp>
 #include <rotorkit/plugin.hpp>
 

@@ -4,7 +4,7 @@
 #include <numbers>
 
 #include <Eigen/Geometry>
-#include <rotorkit/biot_savart.hpp>
+#include <rotorkit/numerics/biot_savart.hpp>
 #include <rotorkit/conformance.hpp>
 #include <rotorkit/interference.hpp>
 

@@ -1,4 +1,4 @@
-rotorkit_add_plugin(free_wake SOURCES free_wake.cpp TESTS test_free_wake.cpp)
+rotorkit_add_plugin(free_wake SOURCES free_wake.cpp TESTS test_free_wake.cpp LIBRARIES rotorkit::numerics)
 include(${CMAKE_CURRENT_SOURCE_DIR}/../common/vector_flags.cmake)
 rotorkit_inflow_vector_flags(free_wake)
 if(TARGET test_free_wake)

@@ -46,9 +46,9 @@
 #include <Eigen/Dense>
 #include <fmt/format.h>
 
-#include <rotorkit/biot_savart.hpp>
+#include <rotorkit/numerics/biot_savart.hpp>
 #include <rotorkit/error.hpp>
-#include <rotorkit/momentum.hpp>
+#include <rotorkit/numerics/momentum.hpp>
 
 #include "../common/parallel.hpp"
 #include "../common/wake_geometry.hpp"

@@ -8,7 +8,7 @@
 #include <rotorkit/conformance.hpp>
 #include <rotorkit/inflow.hpp>
 #include <rotorkit/kernel/testing.hpp>
-#include <rotorkit/momentum.hpp>
+#include <rotorkit/numerics/momentum.hpp>
 
 #include "../common/inflow_test.hpp"
 #include "free_wake_solver.hpp"

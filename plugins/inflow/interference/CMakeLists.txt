@@ -1,4 +1,4 @@
-rotorkit_add_plugin(interference SOURCES interference.cpp TESTS test_interference.cpp)
+rotorkit_add_plugin(interference SOURCES interference.cpp TESTS test_interference.cpp LIBRARIES rotorkit::numerics)
 include(${CMAKE_CURRENT_SOURCE_DIR}/../common/vector_flags.cmake)
 if(TARGET test_interference)
   rotorkit_inflow_vector_flags(test_interference)

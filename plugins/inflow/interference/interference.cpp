@@ -12,7 +12,7 @@
 #include <Eigen/Geometry>
 
 #include <rotorkit/interference.hpp>
-#include <rotorkit/momentum.hpp>
+#include <rotorkit/numerics/momentum.hpp>
 #include <rotorkit/plugin.hpp>
 
 namespace {

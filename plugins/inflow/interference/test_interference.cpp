@@ -6,10 +6,10 @@
 #include <numbers>
 
 #include <Eigen/Geometry>
-#include <rotorkit/biot_savart.hpp>
+#include <rotorkit/numerics/biot_savart.hpp>
 #include <rotorkit/conformance.hpp>
 #include <rotorkit/interference.hpp>
-#include <rotorkit/momentum.hpp>
+#include <rotorkit/numerics/momentum.hpp>
 #include <rotorkit/plot.hpp>
 
 #include "../common/inflow_test.hpp"

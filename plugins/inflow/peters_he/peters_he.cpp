@@ -14,7 +14,7 @@
 #include <Eigen/Dense>
 
 #include <rotorkit/inflow.hpp>
-#include <rotorkit/momentum.hpp>
+#include <rotorkit/numerics/momentum.hpp>
 #include <rotorkit/plugin.hpp>
 
 #include "../common/mass_flow.hpp"

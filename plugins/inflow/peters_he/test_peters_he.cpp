@@ -9,7 +9,7 @@
 #include <Eigen/Dense>
 #include <rotorkit/conformance.hpp>
 #include <rotorkit/inflow.hpp>
-#include <rotorkit/momentum.hpp>
+#include <rotorkit/numerics/momentum.hpp>
 
 #include "../common/inflow_test.hpp"
 #include "peters_he_model.hpp"

@@ -1,1 +1,1 @@
-rotorkit_add_plugin(pitt_peters SOURCES pitt_peters.cpp TESTS test_pitt_peters.cpp)
+rotorkit_add_plugin(pitt_peters SOURCES pitt_peters.cpp TESTS test_pitt_peters.cpp LIBRARIES rotorkit::numerics)

@@ -1,4 +1,4 @@
-rotorkit_add_plugin(prescribed_wake SOURCES prescribed_wake.cpp TESTS test_prescribed_wake.cpp)
+rotorkit_add_plugin(prescribed_wake SOURCES prescribed_wake.cpp TESTS test_prescribed_wake.cpp LIBRARIES rotorkit::numerics)
 include(${CMAKE_CURRENT_SOURCE_DIR}/../common/vector_flags.cmake)
 rotorkit_inflow_vector_flags(prescribed_wake)
 if(TARGET test_prescribed_wake)

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <numbers>
 
-#include <rotorkit/biot_savart.hpp>
+#include <rotorkit/numerics/biot_savart.hpp>
 #include <rotorkit/inflow.hpp>
-#include <rotorkit/momentum.hpp>
+#include <rotorkit/numerics/momentum.hpp>
 #include <rotorkit/plugin.hpp>
 
 #include "../common/wake_geometry.hpp"

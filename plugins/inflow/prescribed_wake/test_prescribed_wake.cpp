@@ -6,7 +6,7 @@
 
 #include <rotorkit/conformance.hpp>
 #include <rotorkit/inflow.hpp>
-#include <rotorkit/momentum.hpp>
+#include <rotorkit/numerics/momentum.hpp>
 #include <rotorkit/plot.hpp>
 
 #include "../common/inflow_test.hpp"

@@ -5,7 +5,7 @@
 
 #include <rotorkit/conformance.hpp>
 #include <rotorkit/inflow.hpp>
-#include <rotorkit/momentum.hpp>
+#include <rotorkit/numerics/momentum.hpp>
 
 #include "../common/inflow_test.hpp"
 

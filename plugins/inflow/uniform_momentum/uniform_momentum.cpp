@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include <rotorkit/inflow.hpp>
-#include <rotorkit/momentum.hpp>
+#include <rotorkit/numerics/momentum.hpp>
 #include <rotorkit/plugin.hpp>
 
 namespace {

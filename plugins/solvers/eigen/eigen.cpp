@@ -2,7 +2,7 @@
 //   undamped: K phi = omega^2 M phi, generalized symmetric (shifted when K is singular);
 //   damped:   state space, [0 I; -K -C] y = lambda [I 0; 0 M] y, solved by QZ (M may be singular).
 // Algebraic DOFs -- a zero row and column of M (and, damped, of C): massless nodes, Lagrange
-// multipliers -- are condensed out exactly before either problem (rk::linear::Condensation, rotorkit/modes.hpp), so
+// multipliers -- are condensed out exactly before either problem (rk::linear::Condensation, rotorkit/numerics/modes.hpp), so
 // the multipliers' high-index infinite eigenvalues never reach QZ and a K that is indefinite
 // only because of multipliers becomes the constrained (definite) stiffness.
 // method = "sparse" (and "auto" from kSparseFrom DOFs): the requested modes only, by shift-invert
@@ -20,7 +20,7 @@
 #include <fmt/format.h>
 #include <rotorkit/analysis.hpp>
 #include <rotorkit/linear_solver.hpp>
-#include <rotorkit/modes.hpp>
+#include <rotorkit/numerics/modes.hpp>
 #include <rotorkit/plugin.hpp>
 #include <spdlog/spdlog.h>
 
@@ -36,7 +36,7 @@ struct Mode {
   int dominant = 0;        // the DOF whose entry is 1 (the mode's label)
 };
 
-// The condensation of the algebraic DOFs is rk::linear::Condensation (rotorkit/modes.hpp), the one
+// The condensation of the algebraic DOFs is rk::linear::Condensation (rotorkit/numerics/modes.hpp), the one
 // the state-space analyses (floquet, mbc) use too.
 using rk::linear::Condensation;
 

@@ -24,7 +24,7 @@
 #include <complex>
 #include <numbers>
 #include <rotorkit/analysis.hpp>
-#include <rotorkit/modes.hpp>
+#include <rotorkit/numerics/modes.hpp>
 #include <rotorkit/plugin.hpp>
 #include <rotorkit/rotor.hpp>
 

@@ -1,7 +1,7 @@
 // Linearised transient response: the system linearised about the current state (analytic
-// Jacobians), y' = A y + B f (rotorkit/modes.hpp), integrated in time for input histories
+// Jacobians), y' = A y + B f (rotorkit/numerics/modes.hpp), integrated in time for input histories
 // u_j(t) applied as generalised forces on chosen DOFs, or as deviations of the model's controls
-// (pilot controls, actuator commands: f = -G du, G = dR/du, rotorkit/controls.hpp). Each step is exact for inputs linear
+// (pilot controls, actuator commands: f = -G du, G = dR/du, rotorkit/numerics/controls.hpp). Each step is exact for inputs linear
 // over the step (first-order hold, discontinuities of step/doublet/pulse on step boundaries):
 //     y_{n+1} = e^{A h} y_n + G0 u_n^+ + G1 (u_{n+1}^- - u_n^+),
 // from the exponential of the block matrix [[A h, B h, 0], [0, 0, I], [0, 0, 0]] (Van Loan 1978).
@@ -22,8 +22,8 @@
 #include <fmt/ranges.h>
 
 #include <rotorkit/analysis.hpp>
-#include <rotorkit/controls.hpp>
-#include <rotorkit/modes.hpp>
+#include <rotorkit/numerics/controls.hpp>
+#include <rotorkit/numerics/modes.hpp>
 #include <rotorkit/plot.hpp>
 #include <rotorkit/plugin.hpp>
 

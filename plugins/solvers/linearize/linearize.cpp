@@ -2,7 +2,7 @@
 // equilibrium, or the state a time-domain analysis left):
 //     K = dR/dq, C = dR/dq', M = dR/dq''  by central differences, one DOF at a time,
 // with per-DOF steps h_j = relative_step |x_j| + absolute_step. Writes K, C, M (and the
-// state-space A, B of rotorkit/modes.hpp) as Matrix Market or CSV; with check = true compares
+// state-space A, B of rotorkit/numerics/modes.hpp) as Matrix Market or CSV; with check = true compares
 // with the analytic Jacobians the elements supply and reports the worst entry of each matrix.
 // With along = "period" the same central differences are taken at `steps` equally spaced times
 // t_k = t0 + k T / steps of one period T of a periodic system, about the pipeline state held at
@@ -14,7 +14,7 @@
 // every step (long table with the azimuth psi_k = 2 pi k / steps), their average over the period
 // (the constant-coefficient approximation) and how far each matrix departs from its average.
 // The model's controls are inputs: G = dR/du (Ru) by central differences in each control (the
-// model rebuilt at u +- h, rotorkit/controls.hpp), and B_u = -B G of y' = A y + B f + B_u du.
+// model rebuilt at u +- h, rotorkit/numerics/controls.hpp), and B_u = -B G of y' = A y + B f + B_u du.
 #include <fmt/format.h>
 
 #include <cmath>
@@ -22,8 +22,8 @@
 #include <numbers>
 #include <optional>
 #include <rotorkit/analysis.hpp>
-#include <rotorkit/controls.hpp>
-#include <rotorkit/modes.hpp>
+#include <rotorkit/numerics/controls.hpp>
+#include <rotorkit/numerics/modes.hpp>
 #include <rotorkit/plugin.hpp>
 #include <rotorkit/rotor.hpp>
 

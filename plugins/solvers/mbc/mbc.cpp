@@ -19,7 +19,7 @@
 #include <map>
 #include <numbers>
 #include <rotorkit/analysis.hpp>
-#include <rotorkit/modes.hpp>
+#include <rotorkit/numerics/modes.hpp>
 #include <rotorkit/plugin.hpp>
 
 namespace {

@@ -23,7 +23,7 @@
 #include <rotorkit/conformance.hpp>
 #include <rotorkit/kernel/loader.hpp>
 #include <rotorkit/kernel/testing.hpp>
-#include <rotorkit/modes.hpp>
+#include <rotorkit/numerics/modes.hpp>
 #include <rotorkit/registry.hpp>
 #include <set>
 #include <sstream>

@@ -12,7 +12,8 @@
 #include <cmath>
 #include <numbers>
 #include <rotorkit/analysis.hpp>
-#include <rotorkit/modes.hpp>
+#include <rotorkit/linear_solver.hpp>
+#include <rotorkit/numerics/modes.hpp>
 #include <rotorkit/plugin.hpp>
 
 namespace {

@@ -12,16 +12,16 @@
 // pulls cancel to ~1e-16 of themselves) and no iteration can reduce it by a factor tol.
 //
 // At the equilibrium it also writes the loads engineers read: with airloads, acp_loads and
-// rotor_loads (rotorkit/aero_output.hpp) and their plots; with rotor blades, blade_loads
-// (rotorkit/blade_loads.hpp: root and spanwise internal loads).
+// rotor_loads (rotorkit/numerics/aero_output.hpp) and their plots; with rotor blades, blade_loads
+// (rotorkit/numerics/blade_loads.hpp: root and spanwise internal loads).
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include <fmt/format.h>
-#include <rotorkit/aero_output.hpp>
+#include <rotorkit/numerics/aero_output.hpp>
 #include <rotorkit/analysis.hpp>
-#include <rotorkit/blade_loads.hpp>
+#include <rotorkit/numerics/blade_loads.hpp>
 #include <rotorkit/linear_solver.hpp>
 #include <rotorkit/plugin.hpp>
 #include <spdlog/spdlog.h>

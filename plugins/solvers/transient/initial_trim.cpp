@@ -24,7 +24,7 @@
 #include <rotorkit/analysis.hpp>
 #include <rotorkit/inflow.hpp>
 #include <rotorkit/linear_solver.hpp>
-#include <rotorkit/momentum.hpp>
+#include <rotorkit/numerics/momentum.hpp>
 #include <spdlog/spdlog.h>
 
 #include "initial_trim.hpp"

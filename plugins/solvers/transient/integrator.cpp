@@ -57,7 +57,7 @@ rk::ParamList scheme_params() {
       rk::texts("set_dofs", "DOFs (\"node.dof\") whose initial values set_q and set_qd replace").def(std::vector<std::string>{}),
       rk::reals("set_q", "m or rad", "initial displacements of set_dofs").def(std::vector<double>{}),
       rk::reals("set_qd", "m/s or rad/s", "initial rates of set_dofs (empty: unchanged)").def(std::vector<double>{}),
-      rk::text("initial_state", "state file (final_state.csv of an earlier run) to restart from; \"\": the pipeline state").def(std::string("")),
+      rk::file_path("initial_state", "state file (final_state.csv of an earlier run) to restart from; \"\": the pipeline state").def(std::string("")),
       rk::text("initial_acceleration", "equilibrium: solve the equations at t0 for q'' (and first-order rates); given: take them from the state")
           .one_of({"equilibrium", "given"})
           .def(std::string("equilibrium")),

@@ -18,7 +18,7 @@
 #include <rotorkit/error.hpp>
 #include <rotorkit/kernel/testing.hpp>
 
-#include <rotorkit/integrator_conformance.hpp>
+#include <rotorkit/kernel/integrator_conformance.hpp>
 
 namespace {
 
@@ -311,6 +311,78 @@ plots = false
   CHECK(conv.number(conv.rows.size() - 1, "change") <= 1e-10);
 }
 
+TEST_CASE("periodic vibration.csv: the N/rev acceleration of an airframe node equals the forced response's (N Omega)^2 X") {
+  // A fuselage mass on a vertical spring and damper, forced at 4 per period (a 4-bladed rotor's
+  // 4P): steady acceleration amplitude (4 W)^2 F0 / |k - m (4 W)^2 + i c 4 W|, nothing at 1-3P nor
+  // along x, y. Newmark at 4 W h = 2 pi / 100: (4 W h)^2 / 12 ~ 3e-4 in frequency, amplified by
+  // ~ 1/(1 - (4 W / wn)^2) ~ 1.3 near this resonance: 1e-3 relative amplitude leaves margin.
+  rk::testing::Session s;
+  const double W = 2 * pi * 4.0, f = 4 * W, m = 800.0, wn = 2 * f, k = m * wn * wn, c = 2 * 0.05 * wn * m, F0 = 2000.0;
+  const std::string model = fmt::format(R"(
+[[nodes]]
+name = "cg"
+[[nodes]]
+name = "pivot"
+kind = "scalar"
+[[elements]]
+type = "rigid_body_mass"
+node = "cg"
+mass = {m}
+[[elements]]
+type = "spring"
+nodes = ["cg"]
+direction = [0.0, 0.0, 1.0]
+k = {k:.17g}
+[[elements]]
+type = "damper"
+nodes = ["cg"]
+direction = [0.0, 0.0, 1.0]
+c = {c:.17g}
+[[elements]]
+type = "spring"
+nodes = ["pivot"]
+k = 1.0
+[[constraints]]
+type = "fix"
+node = "cg"
+dofs = ["ux", "uy", "rx", "ry", "rz"]
+[[elements]]
+type = "load_history"
+node = "cg"
+dof = "uz"
+shape = "harmonic"
+amplitude = {F0}
+omega = {f:.17g}
+[[analyses]]
+type = "periodic"
+method = "newmark"
+period = {T:.17g}
+steps_per_period = 400
+periodicity_tolerance = 1e-10
+harmonics = 6
+vibration_nodes = ["cg"]
+)", fmt::arg("m", m), fmt::arg("k", k), fmt::arg("c", c), fmt::arg("F0", F0), fmt::arg("f", f), fmt::arg("T", 2 * pi / W));
+  const auto v = read_csv(s.run(model, "vibration") / "vibration.csv");
+  const double want = f * f * F0 / std::hypot(k - m * f * f, c * f);
+  REQUIRE(v.rows.size() == 3 * 6);
+  for (std::size_t i = 0; i < v.rows.size(); ++i) {
+    const double amp = v.number(i, "amplitude_m_per_s2");
+    INFO(v.text(i, "direction") << " " << v.number(i, "harmonic") << "P: " << amp << " m/s^2 (theory 4P z " << want << ")");
+    CHECK(v.text(i, "node") == "cg");
+    if (v.text(i, "direction") == "z" && v.number(i, "harmonic") == 4) {
+      CHECK(std::abs(amp - want) <= 1e-3 * want);
+      CHECK(std::abs(v.number(i, "amplitude_g") - amp / 9.80665) <= 1e-12 * amp);
+    } else {
+      CHECK(amp <= 1e-8 * want);
+    }
+  }
+  // Only six-DOF nodes of the fixed frame: one sentence otherwise.
+  std::string bad = model;
+  const std::string named = "vibration_nodes = [\"cg\"]";
+  bad.replace(bad.find(named), named.size(), "vibration_nodes = [\"pivot\"]");
+  CHECK_THROWS_WITH(s.run(bad, "vibration_bad"), Catch::Contains("vibration_nodes: 'pivot' is a scalar node; name six-DOF nodes of the fixed frame"));
+}
+
 TEST_CASE("transient response to a step input: undamped oscillator x = F/k (1 - cos w t)") {
   rk::testing::Session s;
   const double m = 1.0, k = 100.0, w = 10.0, F = 5.0;
@@ -424,7 +496,9 @@ TEST_CASE("bad input gives one clear sentence") {
   CHECK_THAT(err("time_step = 0.1"), Catch::Contains("exactly one of steps, end_time and revolutions"));
   CHECK_THAT(err("time_step = 0.1\nsteps = 2\noutputs = [\"a.x\"]"), Catch::Contains("did you mean 'a.q'"));
   CHECK_THAT(err("time_step = 0.1\nsteps = 2\nmethod = \"hht\"\nrho_infinity = 0.3"), Catch::Contains("generalized_alpha"));
-  CHECK_THAT(err("time_step = 0.1\nsteps = 2\ninitial_state = \"missing.csv\""), Catch::Contains("cannot read the state file"));
+  // initial_state is an rk::file_path: a missing file is refused when the model is read, at its line.
+  CHECK_THAT(err("time_step = 0.1\nsteps = 2\ninitial_state = \"missing.csv\""),
+             Catch::Contains("'initial_state' names the file 'missing.csv', which does not exist (looked for "));
   // A step count beyond any run is said as such, not as an end before the start (issue 18:
   // end_time = 1e308, time_step = 1e-320).
   CHECK_THAT(err("time_step = 0.005\nend_time = 1e308"),

@@ -10,10 +10,10 @@
 #include <numbers>
 
 #include <fmt/format.h>
-#include <rotorkit/aero_output.hpp>
+#include <rotorkit/numerics/aero_output.hpp>
 #include <rotorkit/analysis.hpp>
-#include <rotorkit/blade_loads.hpp>
-#include <rotorkit/harmonics.hpp>
+#include <rotorkit/numerics/blade_loads.hpp>
+#include <rotorkit/numerics/harmonics.hpp>
 #include <rotorkit/plot.hpp>
 #include <rotorkit/plugin.hpp>
 #include <rotorkit/rotor.hpp>
@@ -26,7 +26,7 @@ namespace {
 using rk_time::Integrator;
 
 // The time-history table and its plots, shared by both analyses; and the loads engineers read
-// along them (rotorkit/aero_output.hpp, rotorkit/blade_loads.hpp): transient records the airloads
+// along them (rotorkit/numerics/aero_output.hpp, rotorkit/numerics/blade_loads.hpp): transient records the airloads
 // at every output step; periodic (deferred_loads) keeps the states of the period and, once the
 // period has converged, records its airloads and blade internal loads.
 struct History {
@@ -39,6 +39,10 @@ struct History {
   bool deferred_loads = false;
   bool blades = false;                  // the model has rotor blades (blade_loads)
   std::vector<rk::SystemState> states;  // deferred_loads: the period's states
+  // Vibration (periodic's vibration_nodes): the full DOF of each node's ux, uy, uz and its
+  // acceleration at every recorded time.
+  std::vector<int> accel_dofs;
+  std::vector<std::vector<double>> accel;
 
   History(const rk::System& s, const rk::Params& p)
       : dofs(rk_time::channels(s, p.texts("outputs"))), rates(p.flag("rates")), model(s), aero(s), blades(!s.blade_nodes().empty()) {
@@ -50,6 +54,10 @@ struct History {
       q[c].push_back(s.q[dofs[c]]);
       if (rates) qd[c].push_back(s.qd[dofs[c]]), qdd[c].push_back(s.qdd[dofs[c]]);
     }
+    if (!accel_dofs.empty()) {
+      const Eigen::VectorXd a = model.expand(s.qdd, true);
+      for (std::size_t c = 0; c < accel_dofs.size(); ++c) accel[c].push_back(a[accel_dofs[c]]);
+    }
     if (deferred_loads) {
       if (aero.active() || blades) states.push_back(s);
     } else {
@@ -58,7 +66,7 @@ struct History {
   }
   void clear() {
     t.clear();
-    for (auto* v : {&q, &qd, &qdd})
+    for (auto* v : {&q, &qd, &qdd, &accel})
       for (auto& c : *v) c.clear();
     states.clear();
   }
@@ -169,7 +177,8 @@ class Transient final : public rk::Analysis {
         state_file_(p.text("initial_state").empty() ? std::string() : ctx.resolve_path(p.text("initial_state")).string()) {
     const double dt = p.real("time_step"), az = p.real("azimuth_step_deg");
     if ((dt > 0) == (az > 0)) throw rk::Error("give exactly one of time_step and azimuth_step_deg");
-    const int ends = (p.integer("steps") > 0) + p.given("end_time") + (p.real("revolutions") > 0);
+    // end_time at its default (0, which `rotorkit export` writes) is not given: no run ends at 0.
+    const int ends = (p.integer("steps") > 0) + (p.real("end_time") != 0.0) + (p.real("revolutions") > 0);
     if (ends != 1) throw rk::Error("give exactly one of steps, end_time and revolutions");
     if (!p.text("rotor").empty() && az == 0 && p.real("revolutions") == 0)
       throw rk::Error("rotor is for azimuth_step_deg and revolutions (its speed turns them into time); neither is given");
@@ -182,7 +191,7 @@ class Transient final : public rk::Analysis {
     const double omega = az > 0 || p_.real("revolutions") > 0 ? rotor_speed(sys) : 0.0;
     h_ = az > 0 ? az * std::numbers::pi / 180.0 / omega : p_.real("time_step");
     long steps = p_.integer("steps");
-    if (p_.given("end_time")) {
+    if (p_.real("end_time") != 0.0) {
       const double t_start = start_time(ctx, state_file_);
       // An end before the start is that, whatever the step (-1e308 would read as too many steps).
       if (!(p_.real("end_time") > t_start))
@@ -287,7 +296,9 @@ class Periodic final : public rk::Analysis {
             .positive()
             .def(1e-8),
         rk::integer("max_periods", "1", "periods integrated at most").min(1).def(500L),
-        rk::integer("harmonics", "1", "highest harmonic written to harmonics.csv").min(0).def(6L),
+        rk::integer("harmonics", "1", "highest harmonic written to harmonics.csv and vibration.csv").min(0).def(6L),
+        rk::node_names("vibration_nodes", "six-DOF nodes of the fixed frame (airframe) whose acceleration harmonics vibration.csv gives")
+            .def(std::vector<std::string>{}),
     };
     for (auto& s : rk_time::scheme_params()) p.push_back(s);
     return p;
@@ -306,6 +317,7 @@ class Periodic final : public rk::Analysis {
     const double omega = 2 * std::numbers::pi / period;
     History hist(sys, p_);
     hist.deferred_loads = true;  // the loads of the converged period only
+    vibration_channels(sys, hist);
     Integrator integ(sys, scheme_, newton_);
     const auto t0 = std::chrono::steady_clock::now();
     start(integ, ctx, p_, state_file_);
@@ -340,6 +352,7 @@ class Periodic final : public rk::Analysis {
                                         "(periodicity_tolerance {:.1e}); raise max_periods, or the motion is not periodic (unstable or chaotic)",
                                         max_periods, change, tol));
     write_harmonics(ctx, hist, omega);
+    write_vibration(ctx, hist, omega);
     hist.write_loads(ctx, "periodic", period, p_.flag("plots"));
     if (p_.flag("plots")) hist.plots(ctx, "periodic", "periodic response");
     ctx.state() = integ.state();
@@ -358,6 +371,42 @@ class Periodic final : public rk::Analysis {
       for (long n = 0; n <= H; ++n) {
         const rk::Harmonic a = rk::harmonic(hist.t, hist.q[c], N, n, omega);
         tab.add({sys.dof_labels()[hist.dofs[c]], n, a.cosine, a.sine, a.amplitude(), a.phase_deg()});
+      }
+    }
+    ctx.output().write_table(tab);
+  }
+
+  // The translations of each vibration node: six-DOF nodes of the fixed frame, whose DOF axes are
+  // the fixed (airframe) axes.
+  void vibration_channels(const rk::System& sys, History& hist) const {
+    for (const auto& name : p_.texts("vibration_nodes")) {
+      int node = -1;
+      for (int n = 0; n < static_cast<int>(sys.nodes().size()); ++n)
+        if (sys.nodes()[n].name == name) node = n;
+      if (node < 0) throw rk::Error(fmt::format("vibration_nodes: the model has no node '{}'", name));
+      const rk::NodeInfo& info = sys.nodes()[node];
+      if (info.kind != rk::NodeKind::six_dof || info.frame != "global")
+        throw rk::Error(fmt::format("vibration_nodes: '{}' is {}; name six-DOF nodes of the fixed frame (the airframe)", name,
+                                    info.kind != rk::NodeKind::six_dof ? "a scalar node" : "in the rotating frame '" + info.frame + "'"));
+      for (int d = 0; d < 3; ++d) hist.accel_dofs.push_back(sys.full_index(node, d));
+    }
+    hist.accel.resize(hist.accel_dofs.size());
+  }
+
+  // vibration.csv: harmonics n = 1 .. `harmonics` of each vibration node's acceleration along the
+  // fixed axes x, y, z over the converged period (N/rev for an N-bladed rotor's period), in m/s^2
+  // and in g (9.80665 m/s^2); a(t) = sum_n A_n cos(n Omega t + phi_n).
+  void write_vibration(rk::AnalysisContext& ctx, const History& hist, double omega) const {
+    if (hist.accel_dofs.empty()) return;
+    constexpr double g = 9.80665;
+    const auto& names = p_.texts("vibration_nodes");
+    rk::Table tab{"vibration", {"node", "direction", "harmonic", "cosine_m_per_s2", "sine_m_per_s2", "amplitude_m_per_s2", "amplitude_g", "phase_deg"}, {}};
+    const std::size_t N = hist.t.size() - 1;
+    const long H = std::min<long>(p_.integer("harmonics"), rk::highest_harmonic(N));
+    for (std::size_t c = 0; c < hist.accel_dofs.size(); ++c) {
+      for (long n = 1; n <= H; ++n) {
+        const rk::Harmonic a = rk::harmonic(hist.t, hist.accel[c], N, n, omega);
+        tab.add({names[c / 3], std::string(1, "xyz"[c % 3]), n, a.cosine, a.sine, a.amplitude(), a.amplitude() / g, a.phase_deg()});
       }
     }
     ctx.output().write_table(tab);

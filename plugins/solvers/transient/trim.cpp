@@ -21,7 +21,7 @@
 #include <fmt/ranges.h>
 #include <rotorkit/aero_model.hpp>
 #include <rotorkit/analysis.hpp>
-#include <rotorkit/harmonics.hpp>
+#include <rotorkit/numerics/harmonics.hpp>
 #include <rotorkit/plugin.hpp>
 #include <spdlog/spdlog.h>
 

@@ -8,7 +8,7 @@
 #include <spdlog/version.h>
 
 #define ROTORKIT_VERSION "0.1.0"
-#define ROTORKIT_ABI_MAJOR 2
+#define ROTORKIT_ABI_MAJOR 3
 #define ROTORKIT_ABI_MINOR 0
 
 #define RK_STR_(x) #x

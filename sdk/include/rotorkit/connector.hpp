@@ -23,7 +23,7 @@ struct Connector {
   // The parameters every connector declares: nodes, kind, direction.
   static ParamList params() {
     return {
-        texts("nodes", "one node (connected to ground) or two nodes").size(1, 2),
+        node_names("nodes", "one node (connected to ground) or two nodes").size(1, 2),
         text("kind", "translational acts on displacements, rotational on rotations (ignored on scalar nodes)")
             .one_of({"translational", "rotational"})
             .def(std::string("translational")),

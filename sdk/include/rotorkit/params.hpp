@@ -22,6 +22,12 @@ using ParamValue =
 // Render a value as TOML text (used by templates, `export` and the docs).
 std::string to_toml(const ParamValue& v);
 
+// What a text (or texts) parameter names. A node: every name must be a node of the model (checked
+// when the model is read, with the key's file:line), and inside a rotor's blade primitive it is
+// renamed to each blade's copy. A file: resolved against the folder of the file it is written in
+// and checked to exist when it is read (models open it with BuildContext::resolve_path).
+enum class ParamRef { none, node, file };
+
 struct ParamSpec {
   std::string name;
   ParamType type = ParamType::real;
@@ -33,8 +39,11 @@ struct ParamSpec {
   std::vector<std::string> choices;         // allowed text values (text and texts)
   std::size_t min_size = 0, max_size = std::numeric_limits<std::size_t>::max();  // lists
   std::vector<std::string> renamed_from;    // old names still accepted, with a warning
+  ParamRef refers = ParamRef::none;         // what a text value names (node_name, node_names, file_path)
 
   bool required() const { return !default_value.has_value(); }
+  // The type as the docs and messages say it: "string", "node name", "array of node names", "file path", ...
+  std::string type_text() const;
 
   // Chainable refinements: rk::real("k", "N/m", "stiffness").positive().def(1.0)
   ParamSpec& def(ParamValue v) { default_value = std::move(v); return *this; }
@@ -69,6 +78,10 @@ inline ParamSpec text(std::string n, std::string doc) { return param(std::move(n
 inline ParamSpec reals(std::string n, std::string unit, std::string doc) { return param(std::move(n), ParamType::reals, std::move(unit), std::move(doc)); }
 inline ParamSpec texts(std::string n, std::string doc) { return param(std::move(n), ParamType::texts, "", std::move(doc)); }
 inline ParamSpec matrix(std::string n, std::string unit, std::string doc) { return param(std::move(n), ParamType::matrix, std::move(unit), std::move(doc)); }
+// A node of the model, a list of them, a file (see ParamRef).
+inline ParamSpec node_name(std::string n, std::string doc) { ParamSpec s = text(std::move(n), std::move(doc)); s.refers = ParamRef::node; return s; }
+inline ParamSpec node_names(std::string n, std::string doc) { ParamSpec s = texts(std::move(n), std::move(doc)); s.refers = ParamRef::node; return s; }
+inline ParamSpec file_path(std::string n, std::string doc) { ParamSpec s = text(std::move(n), std::move(doc)); s.refers = ParamRef::file; return s; }
 
 // Validated values of one model instance: every declared parameter is present (given or default).
 class Params {

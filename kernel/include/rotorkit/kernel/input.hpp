@@ -5,6 +5,7 @@
 // touches toml++.
 #include <filesystem>
 #include <optional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -38,8 +39,11 @@ struct InstanceInput {
   std::string frame = "global";
   double axes_angle = 0.0;
   int blade = -1;
+  std::map<std::string, SourceLocation> key_where;  // where each key written was (messages about one value)
 
   std::string describe() const;  // "element 'b1' (linear_beam)"
+  // Where key `key` was written (the table's location when it was not).
+  const SourceLocation& where_of(const std::string& key) const;
 };
 
 struct NodeInput {
@@ -66,9 +70,17 @@ struct RotorInput {
 
 // Steady motion of the global frame (the fuselage's trimmed flight) and gravity, in global axes.
 struct GlobalFrameInput {
-  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      // m/s
-  Eigen::Vector3d angular_rate = Eigen::Vector3d::Zero();  // rad/s
-  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();       // m/s^2, e.g. (0, 0, -9.81)
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      // m/s, heading axes
+  Eigen::Vector3d angular_rate = Eigen::Vector3d::Zero();  // rad/s, global axes
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();       // m/s^2, heading axes, e.g. (0, 0, -9.81)
+  // The airframe's attitude: the global axes are the heading axes (in which velocity and gravity
+  // are written) turned by `roll` about x, then by `pitch` about y (right-handed, rad). Zero: the
+  // same axes. A control may drive them ("global_frame.pitch"): free-flight trim moves them.
+  double roll = 0.0, pitch = 0.0;
+  // Heading axes -> global axes: v_global = axes().transpose() * v_heading.
+  Eigen::Matrix3d axes() const;
+  Eigen::Vector3d velocity_in_axes() const { return axes().transpose() * velocity; }
+  Eigen::Vector3d gravity_in_axes() const { return axes().transpose() * gravity; }
 };
 
 // The model hierarchy: vehicle -> subsystems -> primitives; each level may hold nodes,
@@ -94,6 +106,9 @@ struct SweepInput {
   std::vector<double> values;
   std::string per_rev_rotor;  // the rotor whose speed is swept ("" when the parameter is not a rotor speed)
   SourceLocation where;
+  // Each point starts from the previous one: its final state (when the DOFs are the same) and
+  // the controls a trim left (when the controls are the same); otherwise from rest, as written.
+  bool continuation = true;
 };
 
 // Replaces one model parameter before validation (how a sweep sets each value).
@@ -108,7 +123,7 @@ struct ParameterOverride {
 // load's magnitude. Analyses see the controls through System::controls(); linearize takes
 // dR/du by rebuilding the model at perturbed control values.
 struct ControlDrive {
-  std::string instance;   // element or constraint name as written (a blade primitive's: every copy)
+  std::string instance;   // element or constraint name as written (a blade primitive's: every copy), or "global_frame"
   std::string key;        // its real or reals parameter
   int index = -1;         // element of a reals parameter, -1 for a real
   double gain = 1.0;      // parameter units per control unit
@@ -168,6 +183,9 @@ ModelInput read_model_text(const std::string& text, const std::string& source_na
 // out of its range) name the control.
 Params controlled_params(const ModelInput& model, const Registry& registry, const InstanceInput& instance,
                          const std::vector<double>* values = nullptr);
+// The global frame with the controls at `values` (nullptr: their own values) added to the
+// attitude angles they drive ("global_frame.pitch", "global_frame.roll").
+GlobalFrameInput controlled_global_frame(const ModelInput& model, const std::vector<double>* values = nullptr);
 
 // The keys of a [[subsystems]] table of kind "rotor" beyond name/kind/nodes/elements/...
 const ParamList& rotor_spec();

@@ -98,6 +98,7 @@ class AssembledModel final : public System {
     const GlobalFrameInput* global = nullptr;
     FrameMotion at(double t) const;
   };
+  GlobalFrameInput global_frame_;  // the input's, with the controls' attitude (frames_ point here)
   std::vector<Frame> frames_;
   std::vector<double> node_axes_;        // per node: angle of its DOF axes about its frame's z
   std::vector<int> full_blade_;          // per full DOF: blade index or -1

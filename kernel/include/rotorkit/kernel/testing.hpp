@@ -5,6 +5,7 @@
 // an in-memory analysis context for testing an analysis without a model.
 #include <filesystem>
 #include <functional>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <string>
@@ -143,6 +144,11 @@ struct NoNodesContext final : BuildContext {
   const std::string& instance_name() const override { return name; }
   std::string name = "test";
 };
+
+// The points of a validation sweep that a test runs: all of them, or only the first when the
+// environment sets ROTORKIT_TEST_SHORT (CI's sanitizer pass, ~13x slower: every point runs the
+// same code, and the plain pass runs and checks the whole sweep).
+std::vector<double> sweep_points(std::initializer_list<double> points);
 
 // An analysis of type `type` from `registry`, with parameter values checked against its declaration.
 std::unique_ptr<Analysis> make_analysis(const Registry& registry, const std::string& type, const std::map<std::string, ParamValue>& values);

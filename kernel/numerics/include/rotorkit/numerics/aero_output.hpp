@@ -22,7 +22,7 @@
 //   coefficients it is evaluated with; empty for rotors with fewer).
 // rotor_harmonics.csv (periodic), per rotor, quantity and harmonic n = 0 .. 2 N per rev (N
 //   blades): cosine, sine, amplitude, phase_deg of x(psi) = a0 + sum a_n cos n psi + b_n sin n psi
-//   = sum A_n cos(n psi + phi_n), psi = Omega t, over the converged period (rotorkit/harmonics.hpp).
+//   = sum A_n cos(n psi + phi_n), psi = Omega t, over the converged period (rotorkit/numerics/harmonics.hpp).
 //   For identical blades the fixed-frame loads carry only the harmonics n = kN (4P, 8P for four
 //   blades); the other rows measure the rotor's dissimilarity (or the period's lack of convergence).
 #include <algorithm>
@@ -35,7 +35,7 @@
 
 #include "rotorkit/aero_model.hpp"
 #include "rotorkit/analysis.hpp"
-#include "rotorkit/harmonics.hpp"
+#include "rotorkit/numerics/harmonics.hpp"
 #include "rotorkit/inflow.hpp"
 #include "rotorkit/plot.hpp"
 

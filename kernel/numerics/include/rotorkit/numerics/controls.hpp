@@ -6,7 +6,7 @@
 //     M dq'' + C dq' + K dq + G du = 0,   G = dR/du,
 //
 // i.e. the controls act as the generalised force f = -G du; in first-order form
-// y' = A y + B f = A y + B_u du with B_u = -B G (B of rotorkit/modes.hpp's state_space).
+// y' = A y + B f = A y + B_u du with B_u = -B G (B of rotorkit/numerics/modes.hpp's state_space).
 // G is taken by central differences, the model being rebuilt at u0 +- h_j e_j: control-rate
 // terms (a prescribed DOF's velocity times damping) are not part of it.
 #include <cmath>

@@ -1,6 +1,6 @@
 #pragma once
 // Solver conformance checks for any time-integration analysis plugin, part of the conformance kit
-// (header only; include <rotorkit/integrator_conformance.hpp> from a Catch2 test of your plugin). The analysis must accept
+// (header only; include <rotorkit/kernel/integrator_conformance.hpp> from a Catch2 test of your plugin). The analysis must accept
 // the parameters time_step, steps, set_dofs, set_q, rates, plots, initial_state and
 // initial_acceleration as the "transient" analysis does, and write time_history.csv (columns
 // time, <dof>, ...) and final_state.csv (the restart file).
