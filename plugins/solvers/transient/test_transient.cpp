@@ -314,8 +314,9 @@ plots = false
 TEST_CASE("periodic vibration.csv: the N/rev acceleration of an airframe node equals the forced response's (N Omega)^2 X") {
   // A fuselage mass on a vertical spring and damper, forced at 4 per period (a 4-bladed rotor's
   // 4P): steady acceleration amplitude (4 W)^2 F0 / |k - m (4 W)^2 + i c 4 W|, nothing at 1-3P nor
-  // along x, y. Newmark at 4 W h = 2 pi / 100: (4 W h)^2 / 12 ~ 3e-4 in frequency, amplified by
-  // ~ 1/(1 - (4 W / wn)^2) ~ 1.3 near this resonance: 1e-3 relative amplitude leaves margin.
+  // along x, y. Newmark at 4 W h = 2 pi / 200 (800 steps per period): (4 W h)^2 / 12 ~ 8e-5 in
+  // frequency, which moves the response (dynamic amplification 1.33, the acceleration ~ f^2) by a
+  // few 1e-4 (measured 2.2e-4 here, 8.8e-4 at 400 steps): 1e-3 relative amplitude.
   rk::testing::Session s;
   const double W = 2 * pi * 4.0, f = 4 * W, m = 800.0, wn = 2 * f, k = m * wn * wn, c = 2 * 0.05 * wn * m, F0 = 2000.0;
   const std::string model = fmt::format(R"(
@@ -357,7 +358,7 @@ omega = {f:.17g}
 type = "periodic"
 method = "newmark"
 period = {T:.17g}
-steps_per_period = 400
+steps_per_period = 800
 periodicity_tolerance = 1e-10
 harmonics = 6
 vibration_nodes = ["cg"]
@@ -370,6 +371,7 @@ vibration_nodes = ["cg"]
     INFO(v.text(i, "direction") << " " << v.number(i, "harmonic") << "P: " << amp << " m/s^2 (theory 4P z " << want << ")");
     CHECK(v.text(i, "node") == "cg");
     if (v.text(i, "direction") == "z" && v.number(i, "harmonic") == 4) {
+      WARN("vibration 4P z: " << amp << " m/s^2, theory " << want << " (relative " << (amp - want) / want << ")");
       CHECK(std::abs(amp - want) <= 1e-3 * want);
       CHECK(std::abs(v.number(i, "amplitude_g") - amp / 9.80665) <= 1e-12 * amp);
     } else {
