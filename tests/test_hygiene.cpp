@@ -82,7 +82,9 @@ TEST_CASE("export writes a model that reads back") {
   auto exported = cli(fmt::format("export \"{}\" -o \"{}\"", model.string(), (f.path / "exported.toml").string()));
   INFO(exported.output);
   REQUIRE(exported.code == 0);
-  auto check = cli(fmt::format("check \"{}\"", (f.path / "exported.toml").string()));
-  INFO(check.output);
-  CHECK(check.code == 0);
+  // Run, not only check: analyses are built when they run (the transient's scheme refused the
+  // exported alpha, rho_infinity, beta and gamma before they were compared with their defaults).
+  auto run = cli(fmt::format("-q run \"{}\" -o \"{}\"", (f.path / "exported.toml").string(), (f.path / "out").string()));
+  INFO(run.output);
+  CHECK(run.code == 0);
 }
