@@ -1,10 +1,15 @@
 // bench_eigen: the damped eigenanalysis (24 modes) of the four-bladed articulated rotor of
-// examples/articulated_rotor with each blade refined to E nonlinear_beam elements (4 (3 + 6 E)
-// DOFs: 300, 1164, 5004, 20004 for E = 12, 48, 208, 833), by method = "sparse" and, up to a size
+// examples/articulated_rotor with each blade refined to E nonlinear_beam elements (4 (3 + 9 E)
+// DOFs, each element having 3 internal DOFs: 300, 588, 1164, 5016, 19992 for E = 8, 16, 32,
+// 139, 555; E = 8 is the example itself), by method = "sparse" and, up to a size
 // limit, method = "dense" (the dense run computes every mode). Prints the eigen analysis' wall time
 // of each (run.json), the largest relative difference of the sparse modes from the nearest dense
-// ones, and the growth exponent d log t / d log n between successive sizes.
+// ones, the scatter of the four copies of each blade mode (identical blades on a fixed hub: equal
+// in exact arithmetic) in either solution, and the growth exponent d log t / d log n between
+// successive sizes.
 // Usage: bench_eigen [dense_limit_dofs=600] [elements per blade ...]
+//        bench_eigen --write E dense|sparse FILE   (the model, for `rotorkit run -v`)
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -60,29 +65,48 @@ std::vector<std::complex<double>> eigenvalues(const std::filesystem::path& out) 
   return l;
 }
 
+// Each blade mode of the fixed-hub rotor appears four times (identical blades): the largest
+// relative spread of a mode's copies, the solver's own round-off scatter.
+double spread(const std::vector<std::complex<double>>& l, const std::vector<std::complex<double>>& among) {
+  double worst = 0.0;
+  for (auto a : l) {
+    std::vector<double> d;
+    for (auto b : among) d.push_back(std::abs(a - b) / std::abs(a));
+    std::sort(d.begin(), d.end());
+    if (d.size() >= 4) worst = std::max(worst, d[3]);  // itself and its three copies
+  }
+  return worst;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 5 && std::string(argv[1]) == "--write") {  // --write E METHOD FILE: the model file alone
+    std::ofstream(argv[4]) << rotor(std::atoi(argv[2]), argv[3], std::string(argv[3]) == "dense" ? 1e-6 : 0.0);
+    return 0;
+  }
   const int dense_limit = argc > 1 ? std::atoi(argv[1]) : 600;
   std::vector<int> elements;
   for (int i = 2; i < argc; ++i) elements.push_back(std::atoi(argv[i]));
-  if (elements.empty()) elements = {12, 24, 48, 208, 833};
+  if (elements.empty()) elements = {8, 16, 32, 139, 555};
   rk::testing::Session session;
   std::printf("damped eigen, articulated rotor, 24 modes (time of the eigen analysis: K, C, M at the equilibrium, solve, tables)\n");
-  std::printf("%8s %12s %12s %22s %10s %10s\n", "DOFs", "sparse_s", "dense_s", "max |dl|/|l| vs dense", "exp_sp", "exp_dense");
+  std::printf("%8s %12s %12s %22s %14s %14s %10s %10s\n", "DOFs", "sparse_s", "dense_s", "max |dl|/|l| vs dense", "spread_sparse",
+              "spread_dense", "exp_sp", "exp_dense");
   double prev_n = 0, prev_s = 0, prev_d = 0;
   for (int E : elements) {
-    const int n = 4 * (3 + 6 * E);
+    const int n = 4 * (3 + 9 * E);
     const auto sp_out = session.run(rotor(E, "sparse"), fmt::format("sparse_{}", E));
     const double ts = eigen_wall(sp_out);
     const auto ls = eigenvalues(sp_out);
-    double td = -1, diff = -1;
+    double td = -1, diff = -1, sd = -1;
     if (n <= dense_limit) {
       // The dense path at shift 0 lists the lowest frequencies, the far overdamped real roots
       // first; a shift of 1e-6 rad/s makes it keep the 24 nearest lambda = 0, as the sparse path does.
       const auto all = session.run(rotor(E, "dense", 1e-6), fmt::format("dense_{}", E));
       td = eigen_wall(all);
       const auto ld = eigenvalues(all);
+      sd = spread(ld, ld);
       diff = 0;
       for (auto l : ls) {
         double best = 1e300;
@@ -92,8 +116,9 @@ int main(int argc, char** argv) {
     }
     const std::string es = prev_n > 0 ? fmt::format("{:.2f}", std::log(ts / prev_s) / std::log(n / prev_n)) : "-";
     const std::string ed = prev_n > 0 && td > 0 && prev_d > 0 ? fmt::format("{:.2f}", std::log(td / prev_d) / std::log(n / prev_n)) : "-";
-    std::printf("%8d %12.3f %12s %22s %10s %10s\n", n, ts, td > 0 ? fmt::format("{:.3f}", td).c_str() : "-",
-                diff >= 0 ? fmt::format("{:.2e}", diff).c_str() : "-", es.c_str(), ed.c_str());
+    std::printf("%8d %12.3f %12s %22s %14.2e %14s %10s %10s\n", n, ts, td > 0 ? fmt::format("{:.3f}", td).c_str() : "-",
+                diff >= 0 ? fmt::format("{:.2e}", diff).c_str() : "-", spread(ls, ls), sd >= 0 ? fmt::format("{:.2e}", sd).c_str() : "-",
+                es.c_str(), ed.c_str());
     std::fflush(stdout);
     prev_n = n, prev_s = ts, prev_d = td;
   }

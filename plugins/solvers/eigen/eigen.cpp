@@ -41,10 +41,12 @@ struct Mode {
 using rk::linear::Condensation;
 
 // method = "auto": the sparse path from this many independent DOFs, when the modes asked for are at
-// most a quarter of them. Measured (bench/eigen, damped, 24 modes): the dense QZ takes ~0.25 s at
-// 204 DOFs and grows as n^3, the sparse path ~0.03 s; below ~200 DOFs the dense solution (every
-// mode, including far overdamped roots, at once) costs under a quarter of a second.
-constexpr long kSparseFrom = 240;
+// most a quarter of them. Measured (bench/eigen, damped, 24 modes, this machine): the dense QZ
+// takes 1.6 s at 300 DOFs and 12.6 s at 588 (n^3), the sparse path 0.04-0.07 s; below 500 DOFs
+// the dense solution costs seconds and gives every mode at once, including far overdamped roots
+// that shift-invert does not reach, so every example and test model (the 300-DOF articulated
+// rotor the largest) keeps its dense results.
+constexpr long kSparseFrom = 500;
 
 void log_condensation(const Condensation& c) {
   if (c.active())
@@ -55,7 +57,7 @@ class EigenAnalysis final : public rk::Analysis {
  public:
   static rk::ParamList params() {
     return {
-        rk::integer("modes", "1", "number of modes written (lowest frequencies first)").min(1).def(20L),
+        rk::integer("modes", "1", "number of modes written (lowest frequencies first, or nearest the shift)").min(1).def(20L),
         rk::flag("damped", "solve the damped problem in state-space form (otherwise K and M only)").def(false),
         rk::text("method", "dense: every mode by QZ / symmetric eigensolver; sparse: the requested modes only, by shift-invert Lanczos/Arnoldi on "
                            "sparse factorisations; auto: sparse from " + std::to_string(kSparseFrom) + " DOFs when modes <= DOFs / 4")
@@ -93,6 +95,7 @@ class EigenAnalysis final : public rk::Analysis {
       return std::abs(a.lambda) < std::abs(b.lambda);
     });
     if (static_cast<long>(modes.size()) > count_) modes.resize(count_);
+    spdlog::debug("eigen: largest backward error of the {} modes written {:.3g}", modes.size(), backward_error(J, modes));
     ctx.progress(fmt::format("eigen: {} modes, lowest {:.6g} Hz", modes.size(), modes.empty() ? 0.0 : modes[0].lambda.imag() / (2 * std::numbers::pi)));
     write(ctx, modes);
   }
@@ -106,6 +109,29 @@ class EigenAnalysis final : public rk::Analysis {
       if (std::abs(m.shape[i]) > std::abs(m.shape[k])) k = i;
     m.shape /= m.shape[k];
     m.dominant = k;
+  }
+
+  // max over the modes of |(lambda^2 M + lambda C + K) x| / ((|K| + |lambda| |C| + |lambda|^2 |M|) |x|)
+  // (Frobenius norms; undamped without C), on every independent DOF: what -v reports for both paths.
+  double backward_error(const rk::SystemJacobians& J, const std::vector<Mode>& modes) const {
+    const double nk = J.K.norm(), nc = damped_ ? J.C.norm() : 0.0, nm = J.M.norm();
+    double worst = 0.0;
+    for (const Mode& m : modes) {
+      const cd l = m.lambda;
+      const Eigen::VectorXd xr = m.shape.real(), xi = m.shape.imag();
+      Eigen::VectorXcd r(xr.size());
+      r.real() = J.K * xr, r.imag() = J.K * xi;
+      const auto add = [&](const rk::SparseMatrix& A, cd f) {
+        Eigen::VectorXcd y(xr.size());
+        y.real() = A * xr, y.imag() = A * xi;
+        r += f * y;
+      };
+      if (damped_) add(J.C, l);
+      add(J.M, l * l);
+      const double a = std::abs(l);
+      worst = std::max(worst, r.norm() / ((nk + a * nc + a * a * nm) * m.shape.norm()));
+    }
+    return worst;
   }
 
   // The sparse path: the count_ modes nearest the shift.
@@ -239,7 +265,7 @@ class EigenAnalysis final : public rk::Analysis {
 
 }  // namespace
 
-ROTORKIT_PLUGIN("eigen", "1.0.0") {
+ROTORKIT_PLUGIN("eigen", "1.1.0") {
   registry.add<rk::Analysis, EigenAnalysis>(
       {"eigen", "eigenanalysis: undamped generalized symmetric, or damped in state-space form", EigenAnalysis::params()});
 }

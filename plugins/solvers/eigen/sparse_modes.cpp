@@ -32,7 +32,7 @@ using ComplexSparse = Eigen::SparseMatrix<cd>;
 constexpr double kTolerance = 1e-13;
 constexpr Index kRestarts = 1000;
 
-// A factorisation of a real matrix (the project's SparseLU, UMFPACK) or of a complex one (Eigen's
+// A factorisation of a real matrix (the project's SparseLU, KLU) or of a complex one (Eigen's
 // supernodal SparseLU: a damped shift off the real axis), solving for complex right-hand sides.
 class Factor {
  public:
@@ -58,7 +58,9 @@ class Factor {
 
  private:
   bool complex_ = false;
-  rk::SparseLU real_;
+  // KLU: on the refined articulated rotor (19,992 DOFs, 1.4 cm beam elements) the four copies of
+  // each blade mode agree to 3e-10 with it and scatter by up to 3e-4 with UMFPACK's solves.
+  rk::SparseLU real_{rk::SparseLU::Backend::klu};
   Eigen::SparseLU<ComplexSparse, Eigen::COLAMDOrdering<int>> cplx_;
 };
 
@@ -186,10 +188,12 @@ class DampedOp {
 
 double max_diagonal(const SparseMatrix& A) { return A.diagonal().cwiseAbs().maxCoeff(); }
 
-}  // namespace
+struct Found {
+  cd lambda;
+  Eigen::VectorXcd shape;
+};
 
-SparseModes sparse_undamped(const SparseMatrix& K_in, const SparseMatrix& M_in, long count, double shift, const std::vector<std::string>& labels) {
-  const SparseMatrix K = 0.5 * (K_in + SparseMatrix(K_in.transpose())), M = 0.5 * (M_in + SparseMatrix(M_in.transpose()));
+SparseModes undamped_at(const SparseMatrix& K, const SparseMatrix& M, long count, double shift, const std::vector<std::string>& labels) {
   const Index n = K.rows();
   SparseModes out;
   out.dynamic = dynamic_dofs({&M}, n);
@@ -235,8 +239,8 @@ SparseModes sparse_undamped(const SparseMatrix& K_in, const SparseMatrix& M_in, 
   return out;
 }
 
-SparseModes sparse_damped(const SparseMatrix& K, const SparseMatrix& C, const SparseMatrix& M, long count, double shift,
-                          const std::vector<std::string>& labels) {
+SparseModes damped_at(const SparseMatrix& K, const SparseMatrix& C, const SparseMatrix& M, long count, double shift,
+                      const std::vector<std::string>& labels) {
   const Index n = K.rows();
   SparseModes out;
   out.dynamic = dynamic_dofs({&M, &C}, n);
@@ -283,10 +287,6 @@ SparseModes sparse_damped(const SparseMatrix& K, const SparseMatrix& C, const Sp
   const Eigen::VectorXcd nu = solver.eigenvalues();
   const Eigen::MatrixXcd Z = solver.eigenvectors();
   const double numax = nu.cwiseAbs().maxCoeff();
-  struct Found {
-    cd lambda;
-    Eigen::VectorXcd shape;
-  };
   std::vector<Found> found;
   for (Index i = 0; i < nu.size(); ++i) {
     if (std::abs(nu[i]) <= 1e-10 * numax) continue;  // an infinite eigenvalue (no mass, no damping)
@@ -312,6 +312,18 @@ SparseModes sparse_damped(const SparseMatrix& K, const SparseMatrix& C, const Sp
     out.shapes.push_back(std::move(f.shape));
   }
   return out;
+}
+
+}  // namespace
+
+SparseModes sparse_undamped(const SparseMatrix& K_in, const SparseMatrix& M_in, long count, double shift, const std::vector<std::string>& labels) {
+  const SparseMatrix K = 0.5 * (K_in + SparseMatrix(K_in.transpose())), M = 0.5 * (M_in + SparseMatrix(M_in.transpose()));
+  return undamped_at(K, M, count, shift, labels);
+}
+
+SparseModes sparse_damped(const SparseMatrix& K, const SparseMatrix& C, const SparseMatrix& M, long count, double shift,
+                          const std::vector<std::string>& labels) {
+  return damped_at(K, C, M, count, shift, labels);
 }
 
 }  // namespace rk::eigen
