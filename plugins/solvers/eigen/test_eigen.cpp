@@ -206,3 +206,28 @@ TEST_CASE("eigen method = sparse refuses a massless DOF with no stiffness, namin
   CHECK_THROWS_WITH(session.run(model + eigen("sparse", true, 1), "d"), Catch::Contains("loose.q") && Catch::Contains("neither stiffness nor mass"));
   CHECK_THROWS_WITH(session.run(massless_chain() + eigen("sparse", false, 8), "many"), Catch::Contains("method = \"dense\""));
 }
+
+// The modal airframe example: Lagrange multipliers of the modal direct_matrix and a massless nose
+// (24 algebraic DOFs of 62), kept in the sparse pencil, condensed by the dense path: eigenvalues
+// and shapes (multipliers and the nose included) the same.
+TEST_CASE("eigen method = sparse keeps multipliers in the pencil: modal airframe, undamped and damped, values and shapes") {
+  rk::testing::Session session;
+  std::string model = example("modal_fuselage") + "[[analyses]]\ntype = \"static\"\nmethod = \"linear\"\n";
+  // The DMIG file is named relative to the model file: point at the example's folder.
+  const auto at = model.find("dmig_file = \"");
+  model.insert(at + 13, fmt::format("{}/../../../examples/modal_fuselage/", ROTORKIT_SOURCE_DIR));
+  for (const bool damped : {false, true}) {
+    const auto dense_out = session.run(model + eigen("dense", damped, 100), damped ? "dd" : "du");
+    const auto sparse_out = session.run(model + eigen("sparse", damped, 6), damped ? "sd" : "su");
+    const auto dense = modes_of(dense_out), sparse = modes_of(sparse_out);
+    REQUIRE(sparse.size() == 6);
+    agreement(sparse, dense, 0.0, damped, 1e-10);
+    auto ds = rk::testing::read_csv(dense_out / "mode_shapes.csv"), ss = rk::testing::read_csv(sparse_out / "mode_shapes.csv");
+    double worst = 0.0;
+    for (std::size_t r = 0; r < ss.rows.size(); ++r) {
+      REQUIRE(ss.text(r, "node") == ds.text(r, "node"));
+      worst = std::max(worst, std::abs(std::complex<double>(ss.number(r, "real") - ds.number(r, "real"), ss.number(r, "imag") - ds.number(r, "imag"))));
+    }
+    CHECK(worst <= 1e-9);
+  }
+}
