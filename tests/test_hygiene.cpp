@@ -19,7 +19,8 @@ namespace {
 const std::string tiny_model =
     "[[nodes]]\nname = \"a\"\nkind = \"scalar\"\n[[elements]]\ntype = \"spring\"\nnodes = [\"a\"]\nk = 10.0\n"
     "[[elements]]\ntype = \"load_history\"\nnode = \"a\"\nshape = \"step\"\namplitude = 2.0\n"
-    "[[analyses]]\ntype = \"transient\"\ntime_step = 0.01\nsteps = 3\n";
+    "[[elements]]\ntype = \"nonlinear_damper\"\nnodes = [\"a\"]\ncoefficients = [2.0, 0.5]\n"
+    "[[analyses]]\ntype = \"transient\"\ntime_step = 0.01\nsteps = 3\n[[analyses]]\ntype = \"linearize\"\n";
 
 rk::testing::CommandResult cli(const std::string& args) { return rk::testing::run_command(ROTORKIT_CLI, args); }
 
@@ -82,8 +83,9 @@ TEST_CASE("export writes a model that reads back") {
   auto exported = cli(fmt::format("export \"{}\" -o \"{}\"", model.string(), (f.path / "exported.toml").string()));
   INFO(exported.output);
   REQUIRE(exported.code == 0);
-  // Run, not only check: analyses are built when they run (the transient's scheme refused the
-  // exported alpha, rho_infinity, beta and gamma before they were compared with their defaults).
+  // Run, not only check: analyses are built when they run. Before they were judged by value, the
+  // exported defaults were refused: the transient's alpha/rho_infinity/beta/gamma and end_time,
+  // a viscous nonlinear_damper's spring law and series_stiffness, linearize's steps and base.
   auto run = cli(fmt::format("-q run \"{}\" -o \"{}\"", (f.path / "exported.toml").string(), (f.path / "out").string()));
   INFO(run.output);
   CHECK(run.code == 0);

@@ -29,7 +29,8 @@ class NonlinearDamper final : public rk::Element {
   NonlinearDamper(const rk::Params& p, const rk::BuildContext& ctx) : c_(p, ctx), damper_(p, "") {
     const std::string& model = p.text("model");
     zener_ = model == "zener";
-    const bool spring_given = p.given("spring_coefficients") || p.given("spring_table");
+    // Judged by value, not by being written: `rotorkit export` writes every default (empty laws, k2 = 0).
+    const bool spring_given = !p.reals("spring_coefficients").empty() || !p.matrix("spring_table").empty();
     if (model == "viscous") {
       if (spring_given) throw rk::Error("'spring_coefficients'/'spring_table' need model = \"kelvin_voigt\" or \"zener\"");
     } else {
@@ -38,7 +39,7 @@ class NonlinearDamper final : public rk::Element {
     }
     k2_ = p.real("series_stiffness");
     if (zener_ && !(k2_ > 0)) throw rk::Error("model = \"zener\" needs 'series_stiffness' > 0");
-    if (!zener_ && p.given("series_stiffness")) throw rk::Error("'series_stiffness' belongs to model = \"zener\"");
+    if (!zener_ && k2_ != 0.0) throw rk::Error("'series_stiffness' belongs to model = \"zener\"");
   }
 
   std::vector<std::string> node_names() const override { return c_.nodes; }

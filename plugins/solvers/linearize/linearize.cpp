@@ -101,9 +101,16 @@ class Linearize final : public rk::Analysis {
       if (T > 0 && !p.text("rotor").empty()) throw rk::Error("give period or rotor, not both (rotor: one revolution of it is the period)");
       given_period_ = T;  // 0: one revolution of the model's rotor (at run)
       if (p.flag("check")) throw rk::Error("check is for along = \"state\" (one linearisation); run it about one state");
-    } else if (T > 0 || !p.text("rotor").empty() || p.given("steps") || p.given("base")) {
+    } else if (T > 0 || !p.text("rotor").empty() || differs_from_default(p, "steps") || differs_from_default(p, "base")) {
       throw rk::Error("period, rotor, steps and base are for along = \"period\"");
     }
+  }
+
+  // Written with another value than its default (`rotorkit export` writes every default).
+  static bool differs_from_default(const rk::Params& p, const std::string& key) {
+    for (const auto& s : params())
+      if (s.name == key) return !s.default_value || p.values().at(key) != *s.default_value;
+    return false;
   }
 
   void run(rk::AnalysisContext& ctx) override {
