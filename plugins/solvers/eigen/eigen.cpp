@@ -138,7 +138,7 @@ class EigenAnalysis final : public rk::Analysis {
   std::vector<Mode> sparse_modes(const rk::System& sys, const rk::SystemJacobians& J) const {
     const rk::eigen::SparseModes found = damped_ ? rk::eigen::sparse_damped(J.K, J.C, J.M, count_, shift_, sys.dof_labels())
                                                  : rk::eigen::sparse_undamped(J.K, J.M, count_, shift_, sys.dof_labels());
-    spdlog::debug("eigen: sparse, shift {:g}, {} operator applications", found.shift_used, found.operations);
+    spdlog::debug("eigen: sparse, shift {:g} rad/s (operator shift s: {:g}), {} operator applications", shift_, found.shift_used, found.operations);
     std::vector<Mode> out;
     for (std::size_t i = 0; i < found.lambda.size(); ++i) {
       Mode m{found.lambda[i], found.shapes[i]};

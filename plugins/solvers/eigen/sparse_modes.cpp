@@ -7,7 +7,7 @@
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
 // GCC 12 reports a use-after-free inside Eigen's aligned_free when Spectra's Hessenberg
-// eigenvector code is inlined here (a false positive of -Wuse-after-free, GCC bug 104215 family).
+// eigenvector code is inlined here (a false positive of -Wuse-after-free in Eigen's headers).
 #pragma GCC diagnostic push
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 12
 #pragma GCC diagnostic ignored "-Wuse-after-free"
@@ -27,8 +27,8 @@ using cd = std::complex<double>;
 using Eigen::Index;
 using ComplexSparse = Eigen::SparseMatrix<cd>;
 
-// Stopping tolerance of the Ritz residuals relative to |nu| (Spectra's criterion): tight enough
-// that the eigenvalues agree with the dense QZ solution to ~1e-12 near the shift.
+// Stopping tolerance of the Ritz residuals relative to |nu| (Spectra's criterion): the eigenvalues
+// then agree with the dense solutions to 1e-10 or better (docs/validation/linear.md).
 constexpr double kTolerance = 1e-13;
 constexpr Index kRestarts = 1000;
 
@@ -59,7 +59,7 @@ class Factor {
  private:
   bool complex_ = false;
   // KLU: on the refined articulated rotor (19,992 DOFs, 1.4 cm beam elements) the four copies of
-  // each blade mode agree to 3e-10 with it and scatter by up to 3e-4 with UMFPACK's solves.
+  // each blade mode agree to 6e-10 with it and scatter by up to 3e-4 with UMFPACK's solves.
   rk::SparseLU real_{rk::SparseLU::Backend::klu};
   Eigen::SparseLU<ComplexSparse, Eigen::COLAMDOrdering<int>> cplx_;
 };
@@ -71,7 +71,7 @@ Eigen::VectorXcd times(const SparseMatrix& A, const Eigen::VectorXcd& x) {
   return y;
 }
 
-// DOFs whose row and column in every matrix given are zero.
+// DOFs with a nonzero entry in their row or column of one of the matrices given.
 std::vector<int> dynamic_dofs(std::initializer_list<const SparseMatrix*> mats, Index n) {
   std::vector<char> has(static_cast<std::size_t>(n), 0);
   for (const SparseMatrix* A : mats)

@@ -18,7 +18,7 @@ struct SparseModes {
   std::vector<std::complex<double>> lambda;  // undamped: i omega; damped: sigma + i omega, omega >= 0
   std::vector<Eigen::VectorXcd> shapes;      // on every independent DOF (algebraic ones from the solve)
   std::vector<int> dynamic;                  // DOFs with mass (damped: or damping): where shapes are normalised
-  double shift_used = 0.0;                   // the shift the operator was factorised at (see below)
+  double shift_used = 0.0;                   // the operator's shift s (undamped rad^2/s^2; damped its real part, 1/s)
   long operations = 0;                       // operator applications (one sparse solve each)
 };
 
