@@ -513,7 +513,7 @@ TEST_CASE("wind-tunnel trim of a rigid articulated rotor to CT/sigma with zero f
     r.analyses =
         "[[analyses]]\ntype = \"trim\"\ncontrols = [\"collective\", \"cyclic_cos\", \"cyclic_sin\"]\n"
         "targets = [\"ct_sigma\", \"flap_b1.ry:1c\", \"flap_b1.ry:1s\"]\nvalues = [0.07, 0.0, 0.0]\nazimuth_step_deg = 2.0\n"
-        "periodicity_tolerance = 1e-9\nmax_periods = 40\ntolerance = 1e-7\noutputs = [\"flap_b1.ry\"]\nplots = false\n";
+        "periodicity_tolerance = 1e-9\nmax_periods = 40\ncontrol_tolerance = 1e-7\noutputs = [\"flap_b1.ry\"]\nplots = false\n";
     const auto out = s.run(r.toml(), "trim");
     const auto t = rk::testing::read_csv(out / "trim.csv");
     auto value = [&](const std::string& q) {
@@ -552,8 +552,9 @@ TEST_CASE("wind-tunnel trim of a rigid articulated rotor to CT/sigma with zero f
     CHECK(std::abs(at_model.beta1s) <= 0.01 * at_model.beta0);
     // The closed form truncates the flapping to its first harmonics and neglects reverse flow:
     // held to 1 % at mu = 0.1 only. Above, the trimmed collective and longitudinal cyclic depart
-    // from it (+1.0 %, +2.6 % at mu = 0.2; +2.9 %, +6.8 % at 0.3), more than the closed form's own
-    // departure from the harmonic balance explains; recorded in docs/validation/trim.md, open.
+    // from it (+1.0 %, +2.6 % at mu = 0.2; +2.9 %, +6.8 % at 0.3) by reverse flow, which moves the
+    // exact trim of the same strip theory by +1.0 %, +2.6 % and +3.4 %, +8.1 % there
+    // (docs/validation/trim.md); the harmonic-balance checks above hold at every mu.
     if (mu <= 0.1) {
       CHECK(std::abs(got0 - t0) <= 0.01 * std::abs(t0));
       CHECK(std::abs(got1c - t1c) <= 0.01 * std::abs(t0));
@@ -601,8 +602,119 @@ TEST_CASE("trim: bad input and failures say what is wrong (the targets' residual
   m = message("controls = [\"collective\", \"cyclic_cos\"]\ntargets = [\"ct_sigma\", \"ct_sigma\"]\nvalues = [0.07, 0.07]\n");
   has(m, "do not move independently with the controls"), has(m, "residuals [");
   // An unreachable target: the iterations run out, naming the controls and residuals.
-  m = message("controls = [\"collective\"]\ntargets = [\"ct_sigma\"]\nvalues = [3.0]\nmax_iterations = 3\n");
+  m = message("controls = [\"collective\"]\ntargets = [\"ct_sigma\"]\nvalues = [3.0]\nmax_trim_iterations = 3\n");
   has(m, "trim did not converge in 3 iterations"), has(m, "collective = "), has(m, "residuals [");
+}
+
+TEST_CASE("free-flight trim: thrust, pitch and roll attitude that zero the airframe restraint's reactions, against the statics of the airframe", "[trim]") {
+  // The airframe (x aft, y right, z up) is a 7400 kg mass at the cg with the drag of a flat plate
+  // f = 2 m^2 (quadratic_body, cd0 on a 1 m^2 section whose span is y) and a lifting force T along
+  // its z axis (an applied_load the control "thrust" drives), held at the cg by a restraint. trim
+  // moves T and the global frame's pitch and roll (controls driving global_frame.pitch/roll) until
+  // the period-mean reactions vanish. Level flight at V toward -x: in body axes the weight is
+  // m g (sin th, 0, -cos th) and the drag D (cos th, 0, sin th), so tan th = -D/W and
+  // T = sqrt(W^2 + D^2). Hovering with a side force F_s along body y (a tail rotor's): th = 0,
+  // sin phi = F_s/W, T = sqrt(W^2 - F_s^2). Exact statics: allowed 1e-6 (trim's control tolerance,
+  // 1e-9 rad; the reactions' period means are exact for a model at rest).
+  Session s;
+  const double m = 7400.0, g = 9.81, W = m * g, rho = 1.225, f = 2.0;
+  auto model = [&](double V, double side) {
+    return fmt::format(R"(
+[global_frame]
+velocity = [{}, 0.0, 0.0]
+gravity = [0.0, 0.0, -9.81]
+[[subsystems]]
+name = "airframe"
+kind = "generic"
+[[subsystems.primitives]]
+name = "body"
+[[subsystems.primitives.nodes]]
+name = "cg"
+[[subsystems.primitives.constraints]]
+type = "fix"
+name = "restraint"
+node = "cg"
+[[subsystems.primitives.elements]]
+type = "rigid_body_mass"
+node = "cg"
+mass = {}
+[[subsystems.primitives.elements]]
+type = "applied_load"
+name = "lift"
+node = "cg"
+force = [0.0, {}, 0.0]
+[[subsystems.aero]]
+primitive = "body"
+kind = "aerobody"
+nodes = ["cg"]
+link = "nearest"
+span = [-0.5, 0.5]
+count = 1
+chord = [1.0]
+span_axis = [0.0, 1.0, 0.0]
+airloads = {{ type = "quadratic_body", cd0 = {} }}
+[[nodes]]
+name = "p"
+kind = "scalar"
+[[elements]]
+type = "spring"
+nodes = ["p"]
+k = 1.0
+[[elements]]
+type = "damper"
+nodes = ["p"]
+c = 1.0
+[[controls]]
+name = "thrust"
+unit = "N"
+value = 70000.0
+drives = ["lift.force[2]"]
+[[controls]]
+name = "pitch"
+unit = "rad"
+drives = ["global_frame.pitch"]
+[[controls]]
+name = "roll"
+unit = "rad"
+drives = ["global_frame.roll"]
+[[analyses]]
+type = "trim"
+targets = ["cg.ux:reaction", "cg.uy:reaction", "cg.uz:reaction"]
+values = [0.0, 0.0, 0.0]
+start = "model"
+period = 1.0
+steps_per_period = 4
+control_tolerance = 1e-9
+step_limit = 1.0e5
+perturbation = 1e-5
+plots = false
+)",
+                       -V, m, side, f);
+  };
+  auto controls = [&](const std::filesystem::path& out) {
+    const auto t = rk::testing::read_csv(out / "trim.csv");
+    std::map<std::string, double> c;
+    for (std::size_t r = 0; r < t.rows.size(); ++r) c[t.text(r, "quantity")] = t.number(r, "value");
+    return c;
+  };
+  for (double V : rk::testing::sweep_points({40.0, 20.0, 70.0})) {
+    const auto c = controls(s.run(model(V, 0.0), fmt::format("free_flight_{}", V)));
+    const double D = 0.5 * rho * V * V * f, th = -std::atan(D / W), T = std::hypot(W, D);
+    WARN(fmt::format("free flight V = {} m/s: pitch {:.6f} deg (statics {:.6f}), roll {:.2e}, thrust {:.3f} N ({:.3f})", V,
+                     c.at("control pitch") * 180 / pi, th * 180 / pi, c.at("control roll"), c.at("control thrust"), T));
+    CHECK(std::abs(c.at("control pitch") - th) <= 1e-6 * std::abs(th));
+    CHECK(std::abs(c.at("control roll")) <= 1e-9);
+    CHECK(std::abs(c.at("control thrust") - T) <= 1e-6 * T);
+  }
+  const double Fs = 3000.0;
+  const auto c = controls(s.run(model(0.0, Fs), "hover_side_force"));
+  CHECK(std::abs(c.at("control roll") - std::asin(Fs / W)) <= 1e-6 * std::asin(Fs / W));
+  CHECK(std::abs(c.at("control pitch")) <= 1e-9);
+  CHECK(std::abs(c.at("control thrust") - std::sqrt(W * W - Fs * Fs)) <= 1e-6 * W);
+  // A reaction target needs the DOF held.
+  std::string free = model(20.0, 0.0);
+  free.replace(free.find("\"cg.ux:reaction\""), 16, "\"p.q:reaction\"");
+  CHECK_THROWS_WITH(s.run(free, "free_flight_bad"), Catch::Contains("p.q is free, not held"));
 }
 
 TEST_CASE("Floquet about the periodic solution at high advance ratio (reverse flow): the periodic-coefficient flap equation's exponents") {

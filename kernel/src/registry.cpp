@@ -23,6 +23,13 @@ void Registry::begin_library(std::string plugin, std::string version, std::strin
 void Registry::end_library() { plugin_.clear(), version_.clear(), library_.clear(); }
 
 void Registry::add_entry(const std::string& interface, ModelDeclaration decl, std::shared_ptr<void> factory) {
+  // One key, one meaning: a parameter declared twice would give both declarations one value.
+  for (std::size_t i = 0; i < decl.params.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (decl.params[i].name == decl.params[j].name)
+        throw Error(fmt::format("{} '{}' ({}) declares the parameter '{}' twice", interface, decl.name, library_.empty() ? "the kernel" : library_,
+                                decl.params[i].name),
+                    ExitCode::plugin_error);
   auto& table = tables_[interface];
   std::vector<std::string> names = decl.aliases;
   names.insert(names.begin(), decl.name);

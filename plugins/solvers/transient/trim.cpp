@@ -43,11 +43,12 @@ class Trim final : public rk::Analysis {
     for (auto& q : rk::ParamList{
              rk::texts("controls", "the [[controls]] trim moves (empty: all the model's, in their order)").def(std::vector<std::string>{}),
              rk::texts("targets", "what the periodic solution must meet: a rotor quantity's period mean (thrust, h_force, y_force, roll, "
-                                  "pitch, torque, power, ct, cq, cp, ct_sigma) or a DOF's harmonic \"<dof>:<n>[c|s]\", e.g. \"flap_b1.ry:1c\"")
+                                  "pitch, torque, power, ct, cq, cp, ct_sigma), a DOF's harmonic \"<dof>:<n>[c|s]\", e.g. \"flap_b1.ry:1c\", or "
+                                  "the period mean of a held DOF's reaction \"<node>.<dof>:reaction\" (free flight: the airframe restraint's, zero)")
                  .size(1, 64),
              rk::reals("values", "N, N m, W, 1 or the DOF's unit", "target values, one per target").size(1, 64),
-             rk::integer("max_iterations", "1", "trim iterations (periodic solutions at new controls) at most").min(1).def(20L),
-             rk::real("tolerance", "rad", "converged when the Newton correction of every control is below this").positive().def(1e-6),
+             rk::integer("max_trim_iterations", "1", "trim iterations (periodic solutions at new controls) at most").min(1).def(20L),
+             rk::real("control_tolerance", "rad", "converged when the Newton correction of every control is below this").positive().def(1e-6),
              rk::real("step_limit", "rad", "largest change of a control in one iteration").positive().def(0.05),
              rk::real("perturbation", "rad", "control step of the finite-difference sensitivities").positive().def(1e-4),
              rk::text("update", "sensitivity matrix after the first: broyden (rank-one updates, a new one when the residual does not fall) "
@@ -64,7 +65,7 @@ class Trim final : public rk::Analysis {
   }
 
   Trim(const rk::Params& p, const rk::BuildContext& ctx)
-      : p_(p), periodic_(rk_time::make_periodic(p, ctx)), scheme_(rk_time::scheme_from(p)), newton_(rk_time::newton_from(p)),
+      : p_(p), periodic_(rk_time::make_periodic(on_orbit(p), ctx)), scheme_(rk_time::scheme_from(p)), newton_(rk_time::newton_from(p)),
         steps_(rk_time::period_steps(p)) {
     const auto names = p.texts("targets");
     const auto values = p.reals("values");
@@ -74,13 +75,25 @@ class Trim final : public rk::Analysis {
     if (!p.text("initial_state").empty()) throw rk::Error("trim starts from the pipeline state; initial_state is not used by it");
   }
 
+  // The outputs at the trimmed state start on the converged orbit, with its accelerations as they
+  // are (solving them again at t0 is needless there, and ill-posed with stiff massless parts).
+  static rk::Params on_orbit(const rk::Params& p) {
+    std::map<std::string, rk::ParamValue> values = p.values();
+    std::map<std::string, bool> given;
+    for (const auto& [key, _] : values) given[key] = p.given(key);
+    values["initial_acceleration"] = std::string("given");
+    return rk::Params(std::move(values), std::move(given));
+  }
+
   void run(rk::AnalysisContext& ctx) override {
     const rk::System& base = ctx.system();
     const auto controls = base.controls();
     // The trimmed controls (indices into the model's).
     const std::vector<int> moved = rk_time::moved_controls(controls, p_.texts("controls"), targets_.size(), "trim", "move");
-    for (const auto& t : targets_)
+    for (const auto& t : targets_) {
       if (t.harmonic) dof_of(base, t);
+      if (t.reaction) held_dof(base, t);
+    }
     const int m = static_cast<int>(moved.size());
     Eigen::VectorXd all(static_cast<Eigen::Index>(controls.size()));
     for (std::size_t i = 0; i < controls.size(); ++i) all[static_cast<Eigen::Index>(i)] = controls[i].value;
@@ -100,8 +113,8 @@ class Trim final : public rk::Analysis {
     history.columns.push_back("correction");
     history.columns.push_back("periods");
 
-    const double limit = p_.real("step_limit"), tol = p_.real("tolerance");
-    const long max_it = p_.integer("max_iterations");
+    const double limit = p_.real("step_limit"), tol = p_.real("control_tolerance");
+    const long max_it = p_.integer("max_trim_iterations");
     const bool broyden = p_.text("update") == "broyden";
     // Every failure (no periodic solution at some controls, a singular sensitivity matrix, no
     // convergence) keeps the iterations so far in trim_history.csv.
@@ -173,6 +186,26 @@ class Trim final : public rk::Analysis {
     }
   }
 
+  // The full DOF of a reaction target: a node DOF whose value is held (prescribed).
+  static int held_dof(const rk::System& sys, const Target& t) {
+    const auto dot = t.quantity.rfind('.');
+    const std::string node = t.quantity.substr(0, dot), dof = t.quantity.substr(dot + 1);
+    for (int n = 0; n < static_cast<int>(sys.nodes().size()); ++n) {
+      if (sys.nodes()[n].name != node) continue;
+      for (int d = 0; d < rk::dof_count(sys.nodes()[n].kind); ++d)
+        if (rk::dof_name(sys.nodes()[n].kind, d) == dof) {
+          const int full = sys.full_index(n, d);
+          if (sys.independent_of(full) >= 0)
+            throw rk::Error(fmt::format("trim target '{}': {} is free, not held: a reaction target needs the DOF fixed (e.g. the airframe "
+                                        "restrained by a fix constraint, whose reactions free-flight trim drives to zero)",
+                                        t.text, t.quantity));
+          return full;
+        }
+      throw rk::Error(fmt::format("trim target '{}': node '{}' has no DOF '{}'", t.text, node, dof));
+    }
+    throw rk::Error(fmt::format("trim target '{}': the model has no node '{}'", t.text, node));
+  }
+
   int dof_of(const rk::System& sys, const Target& t) const {
     const auto& labels = sys.dof_labels();
     const auto it = std::find(labels.begin(), labels.end(), t.quantity);
@@ -217,7 +250,13 @@ class Trim final : public rk::Analysis {
     e.y.resize(static_cast<Eigen::Index>(targets_.size()));
     for (std::size_t i = 0; i < targets_.size(); ++i) {
       const Target& tg = targets_[i];
-      if (tg.harmonic) {
+      if (tg.reaction) {
+        // The reaction's period mean (the support's force or moment there: R_full at a held DOF).
+        const int full = held_dof(*sys, tg);
+        double mean = 0.0;
+        for (std::size_t k = 0; k < N; ++k) mean += sys->full_residual(states[k])[full] / static_cast<double>(N);
+        e.y[static_cast<Eigen::Index>(i)] = mean;
+      } else if (tg.harmonic) {
         const int d = dof_of(*sys, tg);
         std::vector<double> x(states.size());
         for (std::size_t k = 0; k < states.size(); ++k) x[k] = states[k].q[d];
@@ -306,7 +345,8 @@ class Trim final : public rk::Analysis {
 
 void rk_time::register_trim(rk::Registry& registry) {
   registry.add<rk::Analysis, Trim>({.name = "trim",
-                                    .summary = "wind-tunnel trim: the controls for which the periodic solution meets rotor-load and flapping targets",
+                                    .summary = "trim: the controls (and attitudes) for which the periodic solution meets rotor-load, flapping or "
+                                               "airframe-reaction targets (wind tunnel or free flight)",
                                     .params = Trim::params()});
   rk_time::register_initial_trim(registry);
 }

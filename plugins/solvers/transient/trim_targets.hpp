@@ -29,18 +29,21 @@ inline const RotorQuantity* rotor_quantity(const std::string& name) {
   return nullptr;
 }
 
-// "ct_sigma" (a rotor quantity) or "flap_b1.ry:1c" (a DOF's harmonic: 0, 1c, 1s, 2c, ...).
+// "ct_sigma" (a rotor quantity), "flap_b1.ry:1c" (a DOF's harmonic: 0, 1c, 1s, 2c, ...) or
+// "cg.uz:reaction" (the period mean of the reaction at a held node DOF: what a restraint of the
+// airframe must supply, zero in free flight).
 struct Target {
   std::string text;
-  std::string quantity;  // rotor quantity, or the DOF label
+  std::string quantity;  // rotor quantity, or the DOF label ("node.dof")
   bool harmonic = false;
   int order = 0;
   bool sine = false;
+  bool reaction = false;
   double value = 0.0;
 };
 
 inline Target parse_target(const std::string& text, double value) {
-  Target t{text, text, false, 0, false, value};
+  Target t{text, text, false, 0, false, false, value};
   const auto colon = text.rfind(':');
   if (colon == std::string::npos) {
     if (!rotor_quantity(text)) {
@@ -49,6 +52,12 @@ inline Target parse_target(const std::string& text, double value) {
       throw rk::Error(fmt::format("trim target '{}' is neither a rotor quantity ({}) nor a DOF harmonic such as \"flap_b1.ry:1c\"", text,
                                   fmt::join(names, ", ")));
     }
+    return t;
+  }
+  if (text.substr(colon + 1) == "reaction") {
+    t.reaction = true, t.quantity = text.substr(0, colon);
+    if (t.quantity.find('.') == std::string::npos)
+      throw rk::Error(fmt::format("trim target '{}': expected \"<node>.<dof>:reaction\", e.g. \"cg.uz:reaction\"", text));
     return t;
   }
   t.harmonic = true, t.quantity = text.substr(0, colon);
