@@ -711,6 +711,14 @@ plots = false
   CHECK(std::abs(c.at("control roll") - std::asin(Fs / W)) <= 1e-6 * std::asin(Fs / W));
   CHECK(std::abs(c.at("control pitch")) <= 1e-9);
   CHECK(std::abs(c.at("control thrust") - std::sqrt(W * W - Fs * Fs)) <= 1e-6 * W);
+  // A target no control moves (the lift cannot change the drag reaction at zero attitude), and a
+  // control that moves no target: each named.
+  std::string unmoved = model(20.0, 0.0);
+  auto swap = [](std::string& text, const std::string& from, const std::string& to) { text.replace(text.find(from), from.size(), to); };
+  swap(unmoved, "type = \"trim\"\n", "type = \"trim\"\ncontrols = [\"thrust\", \"roll\"]\n");
+  swap(unmoved, "targets = [\"cg.ux:reaction\", \"cg.uy:reaction\", \"cg.uz:reaction\"]\nvalues = [0.0, 0.0, 0.0]",
+       "targets = [\"cg.ux:reaction\", \"cg.uz:reaction\"]\nvalues = [0.0, 0.0]");
+  CHECK_THROWS_WITH(s.run(unmoved, "free_flight_unmoved"), Catch::Contains("target 'cg.ux:reaction' does not move with any of the controls"));
   // A reaction target needs the DOF held.
   std::string free = model(20.0, 0.0);
   free.replace(free.find("\"cg.ux:reaction\""), 16, "\"p.q:reaction\"");

@@ -125,7 +125,10 @@ class Trim final : public rk::Analysis {
       bool fresh = false;
       for (long it = 1;; ++it) {
         const Eigen::VectorXd r = at.y - target;
-        if (J.size() == 0 || !broyden) J = sensitivities(base, full, u, at), fresh = true;
+        if (J.size() == 0 || !broyden) {
+          J = sensitivities(base, full, u, at), fresh = true;
+          refuse_unmoved(J, controls, moved, u, r);
+        }
         const Eigen::FullPivLU<Eigen::MatrixXd> lu(J);
         Eigen::VectorXd du = -lu.solve(r);
         if (!du.allFinite() || lu.rank() < m) {
@@ -298,6 +301,24 @@ class Trim final : public rk::Analysis {
     }
     for (int j = 0; j < m; ++j) J.col(j) = (columns[static_cast<std::size_t>(j)].get() - at.y) / h;
     return J;
+  }
+
+  // A target that no control moves, or a control that moves no target (a zero row or column of
+  // the differenced sensitivities, against 1e-12 of the largest entry), named before Newton
+  // fails on the singular matrix.
+  void refuse_unmoved(const Eigen::MatrixXd& J, const std::vector<rk::ControlInfo>& controls, const std::vector<int>& moved,
+                      const Eigen::VectorXd& u, const Eigen::VectorXd& r) const {
+    const double scale = J.cwiseAbs().maxCoeff();
+    for (Eigen::Index i = 0; i < J.rows(); ++i)
+      if (J.row(i).cwiseAbs().maxCoeff() <= 1e-12 * scale)
+        throw rk::SolverError(fmt::format("trim: target '{}' does not move with any of the controls it is given (its sensitivity to each is "
+                                          "zero): give a control that moves it; {}",
+                                          targets_[static_cast<std::size_t>(i)].text, describe(controls, moved, u, r)));
+    for (Eigen::Index j = 0; j < J.cols(); ++j)
+      if (J.col(j).cwiseAbs().maxCoeff() <= 1e-12 * scale)
+        throw rk::SolverError(fmt::format("trim: control '{}' moves none of the targets: give a target it moves; {}",
+                                          controls[static_cast<std::size_t>(moved[static_cast<std::size_t>(j)])].name,
+                                          describe(controls, moved, u, r)));
   }
 
   static std::string describe(const std::vector<rk::ControlInfo>& controls, const std::vector<int>& moved, const Eigen::VectorXd& u,
