@@ -217,7 +217,10 @@ class Trim final : public rk::Analysis {
   }
 
   // The periodic solution at controls `u` from state `from`, and the targets there.
-  Evaluation evaluate(const rk::System& base, const Eigen::VectorXd& u, const rk::SystemState& from, bool first) const {
+  // `loose`: the sensitivities' columns, which need a few digits of a difference, stop at 100 x
+  // periodicity_tolerance (Newton and Broyden converge with an inexact matrix; the main path does not
+  // loosen, so the trimmed state is as periodic as asked).
+  Evaluation evaluate(const rk::System& base, const Eigen::VectorXd& u, const rk::SystemState& from, bool first, bool loose = false) const {
     const std::shared_ptr<const rk::System> sys = base.at_controls(u);
     const double period = rk_time::period_of(*sys, p_);
     rk_time::Integrator integ(*sys, scheme_, newton_);
@@ -226,7 +229,7 @@ class Trim final : public rk::Analysis {
     integ.start(s, first && p_.text("initial_acceleration") == "equilibrium");
     std::vector<rk::SystemState> states;
     const auto march = rk_time::march_periodic(
-        *sys, integ, period, steps_, p_.real("periodicity_tolerance"), p_.integer("max_periods"),
+        *sys, integ, period, steps_, p_.real("periodicity_tolerance") * (loose ? 100.0 : 1.0), p_.integer("max_periods"),
         [&](const rk::SystemState& st) { states.assign(1, st); }, [&](const rk::SystemState& st) { states.push_back(st); },
         [](long, double, double) {});
     if (!march.converged)
@@ -296,7 +299,7 @@ class Trim final : public rk::Analysis {
     for (int j = 0; j < m; ++j) {
       Eigen::VectorXd up = u;
       up[j] += h;
-      auto work = [this, &base, &at, v = full(up)] { return evaluate(base, v, at.state, false).y; };
+      auto work = [this, &base, &at, v = full(up)] { return evaluate(base, v, at.state, false, true).y; };
       columns.push_back(std::async(parallel ? std::launch::async : std::launch::deferred, work));
     }
     for (int j = 0; j < m; ++j) J.col(j) = (columns[static_cast<std::size_t>(j)].get() - at.y) / h;
