@@ -36,8 +36,14 @@ class RigidBlade final : public rk::Element {
             .def(std::string("flap")),
         rk::real("offset", "m", "hinge offset: distance of the hinge from the hub node along the blade axis (+x)").non_negative().def(0.0),
         rk::matrix("mass", "m, kg/m",
-                   "distributed mass: rows [r, mass per length] with r from the hub node, increasing, r >= offset; linear in between")
-            .size(2, 100000),
+                   "distributed mass: rows [r, mass per length] with r from the hub node, increasing, r >= offset; linear in between "
+                   "(or give blade_mass, first_moment and second_moment)")
+            .def(rk::RealMatrix{}),
+        rk::real("blade_mass", "kg", "the blade's mass (with first_moment and second_moment, instead of the 'mass' table)").non_negative().def(0.0),
+        rk::real("first_moment", "kg m", "the blade's first mass moment about the hinge, S = int m' s ds (s from the hinge)").non_negative().def(0.0),
+        rk::real("second_moment", "kg m^2", "the blade's second mass moment about the hinge, I = int m' s^2 ds (the flap or lag inertia)")
+            .non_negative()
+            .def(0.0),
         rk::real("k", "N m/rad", "hinge spring stiffness").non_negative().def(0.0),
         rk::real("c", "N m s/rad", "hinge damper coefficient").non_negative().def(0.0),
         rk::real("angle0", "rad", "hinge angle at which the spring is free (e.g. precone)").def(0.0),
@@ -51,6 +57,15 @@ class RigidBlade final : public rk::Element {
       throw rk::Error(fmt::format("the hinge-angle node '{}' must be a scalar node (kind = \"scalar\")", nodes_[1]));
     hub_ = ctx.node(nodes_[0]).position;
     const auto& table = p.matrix("mass");
+    const bool lumped = p.real("blade_mass") > 0 || p.real("first_moment") > 0 || p.real("second_moment") > 0;
+    if (lumped == !table.empty())
+      throw rk::Error(lumped ? "give the mass either as the 'mass' table or as blade_mass, first_moment and second_moment, not both"
+                             : "give the blade's mass: the 'mass' table, or blade_mass, first_moment and second_moment");
+    if (lumped) {
+      lumped_points(p.real("blade_mass"), p.real("first_moment"), p.real("second_moment"));
+      return;
+    }
+    if (table.size() < 2) throw rk::Error("'mass' needs at least two rows [r, mass per length]");
     for (std::size_t i = 0; i < table.size(); ++i) {
       if (table[i].size() != 2) throw rk::Error(fmt::format("row {} of 'mass' must be [r, mass per length]", i + 1));
       if (table[i][0] < e_) throw rk::Error(fmt::format("row {} of 'mass' lies inboard of the hinge (r = {} < offset = {})", i + 1, table[i][0], e_));
@@ -71,6 +86,22 @@ class RigidBlade final : public rk::Element {
   }
 
   std::vector<std::string> node_names() const override { return nodes_; }
+
+  // The element's kinetic terms are quadratic in the distance s from the hinge, so the blade's
+  // mass M and its first and second moments S and I about the hinge are all it needs: two points
+  // of M/2 at s = S/M -+ sqrt(I/M - (S/M)^2) carry exactly these moments (I M >= S^2 for any
+  // real mass distribution, with equality for a point mass).
+  void lumped_points(double M, double S, double I) {
+    if (!(M > 0)) throw rk::Error("blade_mass must be positive when the blade's mass is given by its moments");
+    const double c = S / M, spread = I / M - c * c;
+    if (spread < -1e-12 * std::max(I / M, 1e-300))
+      throw rk::Error(fmt::format("second_moment {} kg m^2 is below first_moment^2 / blade_mass = {} kg m^2: no mass distribution has these "
+                                  "moments",
+                                  I, S * S / M));
+    const double d = std::sqrt(std::max(spread, 0.0));
+    points_.push_back({0.5 * M, c - d});
+    points_.push_back({0.5 * M, c + d});
+  }
 
   void evaluate(const rk::ElementState& st, rk::ElementResult& r) const override {
     const Vec q = st.q, qd = st.qd, qdd = st.qdd;

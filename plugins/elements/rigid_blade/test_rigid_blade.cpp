@@ -29,17 +29,34 @@ struct Context final : rk::BuildContext {
   const std::string& instance_name() const override { return name; }
 };
 
-std::unique_ptr<rk::Element> blade(rk::Registry& registry, const std::string& hinge) {
+// The test blade's mass table (offset 0.3 m); `lumped`: the same blade given by its mass and its
+// first and second moments about the hinge instead (exact integrals of the piecewise-linear
+// table: Simpson's rule is exact for the cubic integrands).
+const rk::RealMatrix test_table = {{0.3, 7.0}, {2.0, 5.0}, {4.5, 3.0}};
+
+std::unique_ptr<rk::Element> blade(rk::Registry& registry, const std::string& hinge, bool lumped = false) {
   Context ctx;
   ctx.nodes["hub"] = {"hub", rk::NodeKind::six_dof, Eigen::Vector3d(0.1, -0.3, 0.2), "rotor"};
   ctx.nodes["beta"] = {"beta", rk::NodeKind::scalar, Eigen::Vector3d::Zero(), "rotor"};
   std::map<std::string, rk::ParamValue> v = {{"nodes", std::vector<std::string>{"hub", "beta"}},
                                              {"hinge", hinge},
                                              {"offset", 0.3},
-                                             {"mass", rk::RealMatrix{{0.3, 7.0}, {2.0, 5.0}, {4.5, 3.0}}},
                                              {"k", 800.0},
                                              {"c", 30.0},
                                              {"angle0", 0.05}};
+  if (!lumped) {
+    v["mass"] = test_table;
+  } else {
+    double moments[3] = {0, 0, 0};
+    for (std::size_t i = 0; i + 1 < test_table.size(); ++i) {
+      const double r0 = test_table[i][0], r1 = test_table[i + 1][0], m0 = test_table[i][1], m1 = test_table[i + 1][1];
+      for (int k = 0; k < 3; ++k) {
+        auto f = [&](double r) { return (m0 + (m1 - m0) * (r - r0) / (r1 - r0)) * std::pow(r - 0.3, k); };
+        moments[k] += (r1 - r0) / 6 * (f(r0) + 4 * f(0.5 * (r0 + r1)) + f(r1));
+      }
+    }
+    v["blade_mass"] = moments[0], v["first_moment"] = moments[1], v["second_moment"] = moments[2];
+  }
   const auto& spec = registry.find("element", "rigid_blade").decl.params;
   return registry.create<rk::Element>("rigid_blade", rk::Params::from(spec, v), ctx);
 }
@@ -167,11 +184,49 @@ TEST_CASE("rigid_blade: the same blade at another azimuth or blade index has the
   }
 }
 
+TEST_CASE("rigid_blade: a blade given by its mass and first and second moments about the hinge equals the same blade's mass table") {
+  // The kinetic terms are quadratic in the distance from the hinge: M, S and I determine them
+  // exactly. Residual and K, C, M at a random state in a rotating, accelerating frame, both hinges:
+  // equal to round-off (1e-12 relative; the two quadratures sum in different orders).
+  rk::Registry registry;
+  rk::PluginLoader loader(registry);
+  loader.load(ROTORKIT_PLUGIN_FILE);
+  rk::FrameMotion f;
+  f.omega = {0.4, -0.9, 12.0};
+  f.omega_dot = {0.3, 0.1, -2.0};
+  f.origin_acceleration = {0.5, 1.0, 9.81};
+  for (const std::string hinge : {"flap", "lag"}) {
+    auto table = blade(registry, hinge), lumped = blade(registry, hinge, true);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    Eigen::VectorXd q(7), qd(7), qdd(7);
+    for (int k = 0; k < 7; ++k) q[k] = 0.05 * u(rng), qd[k] = 0.5 * u(rng), qdd[k] = 3 * u(rng);
+    q[6] = 0.6;
+    rk::ElementResult a, b;
+    residual(*table, q, qd, qdd, f, &a);
+    residual(*lumped, q, qd, qdd, f, &b);
+    auto rel = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) { return (x - y).cwiseAbs().maxCoeff() / y.cwiseAbs().maxCoeff(); };
+    INFO(hinge << ": R " << rel(b.residual, a.residual) << ", K " << rel(b.K, a.K) << ", C " << rel(b.C, a.C) << ", M " << rel(b.M, a.M));
+    CHECK(rel(b.residual, a.residual) < 1e-12);
+    CHECK(rel(b.K, a.K) < 1e-12);
+    CHECK(rel(b.C, a.C) < 1e-12);
+    CHECK(rel(b.M, a.M) < 1e-12);
+  }
+}
+
 TEST_CASE("rigid_blade: bad input is one clear sentence") {
   Session s;
   std::string bad = articulated("flap", 0.05, 25.0, 0.0, 0.0);
   bad.replace(bad.find("mass = [[0.05, 2.0]"), 19, "mass = [[0.01, 2.0]");
   CHECK_THROWS_WITH(s.run(bad, "bad"), Catch::Contains("lies inboard of the hinge"));
+  // The moments of a mass distribution: I M >= S^2; one of the two ways of giving the mass.
+  std::string moments = articulated("flap", 0.05, 25.0, 0.0, 0.0);
+  const auto at = moments.find("mass = [[0.05, 2.0]");
+  moments.replace(at, moments.find('\n', at) - at, "blade_mass = 1.9\nfirst_moment = 0.9\nsecond_moment = 0.1");
+  CHECK_THROWS_WITH(s.run(moments, "bad_moments"), Catch::Contains("no mass distribution has these moments"));
+  std::string both = articulated("flap", 0.05, 25.0, 0.0, 0.0);
+  both.replace(both.find("mass = [[0.05, 2.0]"), 0, "blade_mass = 1.9\n");
+  CHECK_THROWS_WITH(s.run(both, "bad_both"), Catch::Contains("not both"));
 }
 
 TEST_CASE("rigid_blade: at rest in a moving frame the hub carries the rigid body's inertial load, at any hinge angle") {
