@@ -202,6 +202,64 @@ count = 9
   CHECK(std::filesystem::exists(out / "root_locus.svg"));
 }
 
+TEST_CASE("a sweep track's legend is the label it holds at most points, not its first point's") {
+  // Two oscillators (k1 = 400) coupled by kc = 10, k2 swept through veering: the lower branch is
+  // x2-dominant at k2 = 100 and 390 and x1-dominant at 410, 700 and 900, and stays one track (MAC
+  // 0.81 across the veering). Its legend must say x1.q.
+  Session s;
+  auto out = s.run(R"(
+[[nodes]]
+name = "x1"
+kind = "scalar"
+[[nodes]]
+name = "x2"
+kind = "scalar"
+[[elements]]
+type = "spring"
+nodes = ["x1"]
+k = 400.0
+[[elements]]
+type = "spring"
+name = "s2"
+nodes = ["x2"]
+k = 100.0
+[[elements]]
+type = "spring"
+nodes = ["x1", "x2"]
+k = 10.0
+[[elements]]
+type = "rigid_body_mass"
+node = "x1"
+mass = 1.0
+[[elements]]
+type = "rigid_body_mass"
+node = "x2"
+mass = 1.0
+[[analyses]]
+type = "eigen"
+[sweep]
+parameter = "s2.k"
+values = [100.0, 390.0, 410.0, 700.0, 900.0]
+)",
+                   "veering");
+  const auto t = read_csv(out / "sweep_modes.csv");
+  long lower = -1;
+  double lowest = 1e9;
+  for (std::size_t r = 0; r < t.rows.size(); ++r)
+    if (t.number(r, "param") == 100.0 && t.number(r, "omega_rad_per_s") < lowest)
+      lowest = t.number(r, "omega_rad_per_s"), lower = static_cast<long>(t.number(r, "mode"));
+  int x1 = 0, x2 = 0;
+  for (std::size_t r = 0; r < t.rows.size(); ++r)
+    if (static_cast<long>(t.number(r, "mode")) == lower) (t.text(r, "label") == "x1.q" ? x1 : x2)++;
+  REQUIRE(x1 == 3);
+  REQUIRE(x2 == 2);
+  std::ifstream svg(out / "fan_plot.svg");
+  std::stringstream text;
+  text << svg.rdbuf();
+  CHECK_THAT(text.str(), Catch::Contains(fmt::format("mode {} (x1.q)", lower)));
+  CHECK_THAT(text.str(), !Catch::Contains(fmt::format("mode {} (x2.q)", lower)));
+}
+
 TEST_CASE("a rotor-speed sweep writes per-rev fan plots, and a bad sweep parameter is named") {
   Session s;
   std::string model = rotor(2, "ccw") + "[sweep]\nparameter = \"rotor.omega\"\nvalues = [0.0, 10.0, 20.0]\n";

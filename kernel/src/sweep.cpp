@@ -116,11 +116,24 @@ void SweepCollector::write(OutputSink& out) const {
   if (modes_.empty()) return;
 
   // One series per track; the lowest-frequency tracks (by their first appearance) in the plots.
+  // A track's legend is the label it holds at most points (the first of equals): a mode's
+  // dominant DOF may change along a sweep, and the first point's is not the most telling.
+  std::map<int, std::map<std::string, int>> label_count;
+  std::map<int, std::vector<std::string>> label_order;
+  for (const auto& m : modes_)
+    if (label_count[m.track][m.label]++ == 0) label_order[m.track].push_back(m.label);
+  auto legend = [&](int track) {
+    std::string best;
+    int most = 0;
+    for (const auto& l : label_order[track])
+      if (label_count[track][l] > most) most = label_count[track][l], best = l;
+    return best;
+  };
   std::map<int, PlotSeries> fan, per_rev, damping, locus;
   for (const auto& m : modes_) {
     auto name = [&](std::map<int, PlotSeries>& s) -> PlotSeries& {
       auto& series = s[m.track];
-      if (series.name.empty()) series.name = fmt::format("mode {} ({})", m.track, m.label);
+      if (series.name.empty()) series.name = fmt::format("mode {} ({})", m.track, legend(m.track));
       return series;
     };
     name(fan).x.push_back(m.param), fan[m.track].y.push_back(m.freq);
