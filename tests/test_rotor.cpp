@@ -145,12 +145,10 @@ k = 1.0
                     Catch::Contains("rotor 'r' has 2 blades but no primitive named 'blade'"));
 }
 
-TEST_CASE("a sweep tracks modes by eigenvector correlation through a frequency crossing") {
-  // Two uncoupled oscillators: x1 with k1 = 400 (w = 20 rad/s), x2 with k2 swept 100..900, so the
-  // x2 frequency sqrt(k2/m) crosses x1's. Sort order would swap them at the crossing; the tracks
-  // must keep their shapes (labels) and frequencies.
-  Session s;
-  auto out = s.run(R"(
+// Two unit-mass oscillators x1 (k1 = 400) and x2 (k2 = s2.k, swept by `values`), with `extra`
+// elements between them, analysed by eigen.
+std::string two_oscillators(const std::string& extra, const std::string& values) {
+  return R"(
 [[nodes]]
 name = "x1"
 kind = "scalar"
@@ -166,6 +164,7 @@ type = "spring"
 name = "s2"
 nodes = ["x2"]
 k = 100.0
+)" + extra + R"(
 [[elements]]
 type = "rigid_body_mass"
 node = "x1"
@@ -178,11 +177,15 @@ mass = 1.0
 type = "eigen"
 [sweep]
 parameter = "s2.k"
-start = 100.0
-stop = 900.0
-count = 9
-)",
-                   "sweep");
+)" + values;
+}
+
+TEST_CASE("a sweep tracks modes by eigenvector correlation through a frequency crossing") {
+  // Two uncoupled oscillators: x1 with k1 = 400 (w = 20 rad/s), x2 with k2 swept 100..900, so the
+  // x2 frequency sqrt(k2/m) crosses x1's. Sort order would swap them at the crossing; the tracks
+  // must keep their shapes (labels) and frequencies.
+  Session s;
+  auto out = s.run(two_oscillators("", "start = 100.0\nstop = 900.0\ncount = 9\n"), "sweep");
   auto t = read_csv(out / "sweep_modes.csv");
   REQUIRE(t.columns.front() == "param");
   REQUIRE(t.rows.size() == 18);
@@ -207,40 +210,8 @@ TEST_CASE("a sweep track's legend is the label it holds at most points, not its 
   // x2-dominant at k2 = 100 and 390 and x1-dominant at 410, 700 and 900, and stays one track (MAC
   // 0.81 across the veering). Its legend must say x1.q.
   Session s;
-  auto out = s.run(R"(
-[[nodes]]
-name = "x1"
-kind = "scalar"
-[[nodes]]
-name = "x2"
-kind = "scalar"
-[[elements]]
-type = "spring"
-nodes = ["x1"]
-k = 400.0
-[[elements]]
-type = "spring"
-name = "s2"
-nodes = ["x2"]
-k = 100.0
-[[elements]]
-type = "spring"
-nodes = ["x1", "x2"]
-k = 10.0
-[[elements]]
-type = "rigid_body_mass"
-node = "x1"
-mass = 1.0
-[[elements]]
-type = "rigid_body_mass"
-node = "x2"
-mass = 1.0
-[[analyses]]
-type = "eigen"
-[sweep]
-parameter = "s2.k"
-values = [100.0, 390.0, 410.0, 700.0, 900.0]
-)",
+  auto out = s.run(two_oscillators("[[elements]]\ntype = \"spring\"\nnodes = [\"x1\", \"x2\"]\nk = 10.0\n",
+                                   "values = [100.0, 390.0, 410.0, 700.0, 900.0]\n"),
                    "veering");
   const auto t = read_csv(out / "sweep_modes.csv");
   long lower = -1;
