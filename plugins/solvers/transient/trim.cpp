@@ -122,11 +122,12 @@ class Trim final : public rk::Analysis {
     try {
       at = evaluate(base, full(u), ctx.state(), true);
       Eigen::MatrixXd J;
+      StateSensitivity dS;
       bool fresh = false;
       for (long it = 1;; ++it) {
         const Eigen::VectorXd r = at.y - target;
         if (J.size() == 0 || !broyden) {
-          J = sensitivities(base, full, u, at), fresh = true;
+          J = sensitivities(base, full, u, at, dS), fresh = true;
           refuse_unmoved(J, controls, moved, u, r);
         }
         const Eigen::FullPivLU<Eigen::MatrixXd> lu(J);
@@ -146,7 +147,7 @@ class Trim final : public rk::Analysis {
                                             correction, tol, describe(controls, moved, u, r)));
         if (correction > limit) du *= limit / correction;
         const Eigen::VectorXd u_next = u + du;
-        Evaluation next = evaluate(base, full(u_next), at.state, false);
+        Evaluation next = evaluate(base, full(u_next), predicted(at.state, dS, du), false);
         if (broyden) {
           // Broyden's rank-one update; a residual that does not fall asks for a new matrix.
           J += (next.y - at.y - J * du) * du.transpose() / du.squaredNorm();
@@ -289,21 +290,46 @@ class Trim final : public rk::Analysis {
   }
 
   // dy/du by forward differences, the columns' periodic solutions in parallel.
+  // The periodic state's derivative by each control, from the same columns: the next evaluation
+  // starts from at.state + dS du, near its periodic solution (fewer periods to converge).
+  struct StateSensitivity {
+    std::vector<rk::SystemState> columns;  // d(state)/du_j (q, q', q'' parts; time unused)
+  };
+
   template <class Full>
-  Eigen::MatrixXd sensitivities(const rk::System& base, const Full& full, const Eigen::VectorXd& u, const Evaluation& at) const {
+  Eigen::MatrixXd sensitivities(const rk::System& base, const Full& full, const Eigen::VectorXd& u, const Evaluation& at,
+                                StateSensitivity& dS) const {
     const int m = static_cast<int>(u.size());
     const double h = p_.real("perturbation");
     Eigen::MatrixXd J(at.y.size(), m);
-    std::vector<std::future<Eigen::VectorXd>> columns;
+    std::vector<std::future<Evaluation>> columns;
     const bool parallel = std::thread::hardware_concurrency() > 1;
     for (int j = 0; j < m; ++j) {
       Eigen::VectorXd up = u;
       up[j] += h;
-      auto work = [this, &base, &at, v = full(up)] { return evaluate(base, v, at.state, false, true).y; };
+      auto work = [this, &base, &at, v = full(up)] { return evaluate(base, v, at.state, false, true); };
       columns.push_back(std::async(parallel ? std::launch::async : std::launch::deferred, work));
     }
-    for (int j = 0; j < m; ++j) J.col(j) = (columns[static_cast<std::size_t>(j)].get() - at.y) / h;
+    dS.columns.assign(static_cast<std::size_t>(m), at.state);
+    for (int j = 0; j < m; ++j) {
+      const Evaluation e = columns[static_cast<std::size_t>(j)].get();
+      J.col(j) = (e.y - at.y) / h;
+      rk::SystemState& d = dS.columns[static_cast<std::size_t>(j)];
+      d.q = (e.state.q - at.state.q) / h, d.qd = (e.state.qd - at.state.qd) / h, d.qdd = (e.state.qdd - at.state.qdd) / h;
+    }
     return J;
+  }
+
+  // at.state moved to first order by the controls' change du (the state sensitivities of the last
+  // differenced matrix; the state itself when there are none).
+  static rk::SystemState predicted(const rk::SystemState& s, const StateSensitivity& dS, const Eigen::VectorXd& du) {
+    rk::SystemState out = s;
+    if (dS.columns.size() != static_cast<std::size_t>(du.size())) return out;
+    for (std::size_t j = 0; j < dS.columns.size(); ++j) {
+      const double d = du[static_cast<Eigen::Index>(j)];
+      out.q += d * dS.columns[j].q, out.qd += d * dS.columns[j].qd, out.qdd += d * dS.columns[j].qdd;
+    }
+    return out;
   }
 
   // A target that no control moves, or a control that moves no target (a zero row or column of
