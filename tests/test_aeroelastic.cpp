@@ -711,6 +711,14 @@ plots = false
   CHECK(std::abs(c.at("control roll") - std::asin(Fs / W)) <= 1e-6 * std::asin(Fs / W));
   CHECK(std::abs(c.at("control pitch")) <= 1e-9);
   CHECK(std::abs(c.at("control thrust") - std::sqrt(W * W - Fs * Fs)) <= 1e-6 * W);
+  // A trim sweep over the flight speed, continued: point 2's first iterate is point 1's trimmed
+  // controls (start = "model" takes the controls the previous point left).
+  const auto swept = s.run(model(20.0, 0.0) + "[sweep]\nparameter = \"global_frame.velocity[0]\"\nvalues = [-20.0, -40.0]\n", "free_flight_sweep");
+  const auto first = controls(swept / "point_001");
+  const auto start2 = rk::testing::read_csv(swept / "point_002" / "trim_history.csv");
+  CHECK(start2.number(0, "pitch") == first.at("control pitch"));
+  CHECK(start2.number(0, "thrust") == first.at("control thrust"));
+  CHECK(std::abs(controls(swept / "point_002").at("control pitch") + std::atan(0.5 * rho * 1600.0 * f / W)) <= 1e-6 * std::atan(0.5 * rho * 1600.0 * f / W));
   // A target no control moves (the lift cannot change the drag reaction at zero attitude), and a
   // control that moves no target: each named.
   std::string unmoved = model(20.0, 0.0);
