@@ -351,6 +351,13 @@ TEST_CASE("bad input: [[controls]] name the control, the drive and what was expe
                  {"bad.toml:9:1: control 'c' = -200 drives 'k' of element 's1' (spring) out of its range", "expected >= 0.0"});
   expect_failure(control("drives = [\"s1.k\"]\n[[controls]]\nname = \"c\"\ndrives = [\"s1.k\"]\n"), 2,
                  {"bad.toml:12:", "control name 'c' is already used at", "bad.toml:9:1"});
+  // An index too long to be one (it used to escape as an internal error from std::stoi).
+  expect_failure(control("drives = [\"s1.direction[99999999999999999999]\"]\n"), 2,
+                 {"bad.toml:9:", "drive 's1.direction[99999999999999999999]'", "expected \"<element or constraint>.<key>\""});
+  expect_failure(base_model() + "[[analyses]]\ntype = \"static\"\n[sweep]\nparameter = \"global_frame.velocity[99999999999999999999]\"\nvalues = [1.0]\n", 2,
+                 {"bad.toml:", "sweep parameter 'global_frame.velocity[99999999999999999999]'", "entry i of a list"});
+  expect_failure(base_model() + "[[analyses]]\ntype = \"static\"\n[sweep]\nparameter = \"global_frame.velocity[7]\"\nvalues = [1.0]\n", 2,
+                 {"bad.toml:", "'velocity' is not written as a list with an entry 7"});
 }
 
 TEST_CASE("export writes [[controls]] with the written (zero-control) parameters, so the export runs the same") {

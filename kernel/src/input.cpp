@@ -86,6 +86,16 @@ const ParamList& global_frame_spec() {
 
 namespace {
 
+// "key[i]" -> (key, i); "key" -> (key, -1); nothing when the brackets are not "[<digits>]" (at
+// most 9 digits: an index beyond any list, not an overflow).
+std::optional<std::pair<std::string, int>> indexed_key(const std::string& key) {
+  const auto open = key.find('[');
+  if (open == std::string::npos) return std::pair{key, -1};
+  const std::string index = key.substr(open + 1, key.size() > open + 2 ? key.size() - open - 2 : 0);
+  if (key.back() != ']' || index.empty() || index.size() > 9 || index.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+  return std::pair{key.substr(0, open), std::stoi(index)};
+}
+
 // A drive names an instance as written: a blade primitive's instance drives all its copies.
 bool drives_instance(const ControlDrive& d, const InstanceInput& in) {
   return in.name == d.instance || (in.blade >= 0 && in.name == fmt::format("{}_b{}", d.instance, in.blade + 1));
@@ -221,16 +231,17 @@ class Reader {
                               at.str(), o.parameter, name));
     const double v = o.value;
     // "key[i]": entry i of a list (e.g. global_frame.velocity[0], the flight speed).
-    if (const auto open = key.find('['); open != std::string::npos) {
-      const std::string list = key.substr(0, open), index = key.substr(open + 1, key.size() - open - 2);
-      if (key.back() != ']' || index.empty() || index.find_first_not_of("0123456789") != std::string::npos)
-        throw Error(fmt::format("{}: sweep parameter '{}': expected \"<name>.<key>[i]\" for entry i of a list", at.str(), o.parameter));
+    const auto entry = indexed_key(key);
+    if (!entry)
+      throw Error(fmt::format("{}: sweep parameter '{}': expected \"<name>.<key>[i]\" for entry i of a list", at.str(), o.parameter));
+    if (entry->second >= 0) {
+      const std::string& list = entry->first;
       toml::array* arr = (*target)[list].as_array();
       if (!arr && name == "global_frame") {  // an unwritten vector of the global frame: its default, zero
         target->insert_or_assign(list, toml::array{0.0, 0.0, 0.0});
         arr = (*target)[list].as_array();
       }
-      const std::size_t i = std::stoul(index);
+      const auto i = static_cast<std::size_t>(entry->second);
       if (!arr || i >= arr->size())
         throw Error(fmt::format("{}: sweep parameter '{}': '{}' is not written as a list with an entry {} (write it in full)", at.str(),
                                 o.parameter, list, i));
@@ -272,13 +283,10 @@ class Reader {
       const auto dot = text.find('.');
       if (dot == std::string::npos || dot == 0 || dot + 1 == text.size())
         fail(t, fmt::format("control '{}': drive '{}': {}", c.name, text, usage));
-      d.instance = text.substr(0, dot), d.key = text.substr(dot + 1);
-      if (const auto open = d.key.find('['); open != std::string::npos) {
-        const std::string index = d.key.substr(open + 1, d.key.size() - open - 2);
-        if (d.key.back() != ']' || index.empty() || index.find_first_not_of("0123456789") != std::string::npos)
-          fail(t, fmt::format("control '{}': drive '{}': {}", c.name, text, usage));
-        d.index = std::stoi(index), d.key = d.key.substr(0, open);
-      }
+      d.instance = text.substr(0, dot);
+      const auto entry = indexed_key(text.substr(dot + 1));
+      if (!entry) fail(t, fmt::format("control '{}': drive '{}': {}", c.name, text, usage));
+      d.key = entry->first, d.index = entry->second;
       if (d.instance == "global_frame") {  // the airframe's attitude (free-flight trim)
         if ((d.key != "pitch" && d.key != "roll") || d.index >= 0)
           fail(t, fmt::format("control '{}': drive '{}': the global frame's driven parameters are 'pitch' and 'roll'", c.name, text));

@@ -71,6 +71,24 @@ Eigen::VectorXd residual(const rk::Element& e, const Eigen::VectorXd& q, const E
   return r.residual;
 }
 
+// A spinning, accelerating frame, and a random state (seeded) at hinge angle `angle`: where the
+// Jacobian and equivalence checks evaluate the element.
+rk::FrameMotion moving_frame() {
+  rk::FrameMotion f;
+  f.omega = {0.4, -0.9, 12.0};
+  f.omega_dot = {0.3, 0.1, -2.0};
+  f.origin_acceleration = {0.5, 1.0, 9.81};
+  return f;
+}
+
+void random_state(unsigned seed, double angle, Eigen::VectorXd& q, Eigen::VectorXd& qd, Eigen::VectorXd& qdd) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  q.resize(7), qd.resize(7), qdd.resize(7);
+  for (int k = 0; k < 7; ++k) q[k] = 0.05 * u(rng), qd[k] = 0.5 * u(rng), qdd[k] = 3 * u(rng);
+  q[6] = angle;
+}
+
 // One blade on a fixed hub; uniform mass per length 2 kg/m from the hinge at e R to R = 1 m.
 std::string articulated(const std::string& hinge, double e, double omega, double k, double c, int blades = 1) {
   return fmt::format(R"(
@@ -120,17 +138,11 @@ TEST_CASE("rigid_blade: K, C, M are the exact derivatives of R in a rotating, ac
   rk::Registry registry;
   rk::PluginLoader loader(registry);
   loader.load(ROTORKIT_PLUGIN_FILE);
-  rk::FrameMotion f;
-  f.omega = {0.4, -0.9, 12.0};
-  f.omega_dot = {0.3, 0.1, -2.0};
-  f.origin_acceleration = {0.5, 1.0, 9.81};
+  const rk::FrameMotion f = moving_frame();
   for (const std::string hinge : {"flap", "lag"}) {
     auto e = blade(registry, hinge);
-    std::mt19937 rng(3);
-    std::uniform_real_distribution<double> u(-1, 1);
-    Eigen::VectorXd q(7), qd(7), qdd(7);
-    for (int k = 0; k < 7; ++k) q[k] = 0.05 * u(rng), qd[k] = 0.5 * u(rng), qdd[k] = 3 * u(rng);
-    q[6] = 0.8;  // a large hinge angle: the angle is exact
+    Eigen::VectorXd q, qd, qdd;
+    random_state(3, 0.8, q, qd, qdd);  // a large hinge angle: the angle is exact
     rk::ElementResult base;
     residual(*e, q, qd, qdd, f, &base);
     for (int which = 0; which < 3; ++which) {
@@ -191,17 +203,11 @@ TEST_CASE("rigid_blade: a blade given by its mass and first and second moments a
   rk::Registry registry;
   rk::PluginLoader loader(registry);
   loader.load(ROTORKIT_PLUGIN_FILE);
-  rk::FrameMotion f;
-  f.omega = {0.4, -0.9, 12.0};
-  f.omega_dot = {0.3, 0.1, -2.0};
-  f.origin_acceleration = {0.5, 1.0, 9.81};
+  const rk::FrameMotion f = moving_frame();
   for (const std::string hinge : {"flap", "lag"}) {
     auto table = blade(registry, hinge), lumped = blade(registry, hinge, true);
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> u(-1, 1);
-    Eigen::VectorXd q(7), qd(7), qdd(7);
-    for (int k = 0; k < 7; ++k) q[k] = 0.05 * u(rng), qd[k] = 0.5 * u(rng), qdd[k] = 3 * u(rng);
-    q[6] = 0.6;
+    Eigen::VectorXd q, qd, qdd;
+    random_state(5, 0.6, q, qd, qdd);
     rk::ElementResult a, b;
     residual(*table, q, qd, qdd, f, &a);
     residual(*lumped, q, qd, qdd, f, &b);

@@ -3,6 +3,7 @@
 // state until the state at the same azimuth repeats.
 #include <functional>
 #include <memory>
+#include <string>
 
 #include <rotorkit/analysis.hpp>
 #include <rotorkit/registry.hpp>
@@ -29,6 +30,13 @@ PeriodicMarch march_periodic(const rk::System& sys, Integrator& integ, double pe
 long period_steps(const rk::Params& p);
 // The period: `period`, or one revolution of the rotor subsystem `rotor` (the model's one).
 double period_of(const rk::System& sys, const rk::Params& p);
+
+// The index of node `name` in sys.nodes(), or -1 (vibration nodes, trim's reaction targets).
+inline int node_index(const rk::System& sys, const std::string& name) {
+  for (int n = 0; n < static_cast<int>(sys.nodes().size()); ++n)
+    if (sys.nodes()[static_cast<std::size_t>(n)].name == name) return n;
+  return -1;
+}
 
 // The `periodic` analysis (transient.cpp), for analyses built on it.
 rk::ParamList periodic_params();

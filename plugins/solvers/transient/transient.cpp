@@ -380,9 +380,7 @@ class Periodic final : public rk::Analysis {
   // the fixed (airframe) axes.
   void vibration_channels(const rk::System& sys, History& hist) const {
     for (const auto& name : p_.texts("vibration_nodes")) {
-      int node = -1;
-      for (int n = 0; n < static_cast<int>(sys.nodes().size()); ++n)
-        if (sys.nodes()[n].name == name) node = n;
+      const int node = rk_time::node_index(sys, name);
       if (node < 0) throw rk::Error(fmt::format("vibration_nodes: the model has no node '{}'", name));
       const rk::NodeInfo& info = sys.nodes()[node];
       if (info.kind != rk::NodeKind::six_dof || info.frame != "global")

@@ -194,20 +194,19 @@ class Trim final : public rk::Analysis {
   static int held_dof(const rk::System& sys, const Target& t) {
     const auto dot = t.quantity.rfind('.');
     const std::string node = t.quantity.substr(0, dot), dof = t.quantity.substr(dot + 1);
-    for (int n = 0; n < static_cast<int>(sys.nodes().size()); ++n) {
-      if (sys.nodes()[n].name != node) continue;
-      for (int d = 0; d < rk::dof_count(sys.nodes()[n].kind); ++d)
-        if (rk::dof_name(sys.nodes()[n].kind, d) == dof) {
-          const int full = sys.full_index(n, d);
-          if (sys.independent_of(full) >= 0)
-            throw rk::Error(fmt::format("trim target '{}': {} is free, not held: a reaction target needs the DOF fixed (e.g. the airframe "
-                                        "restrained by a fix constraint, whose reactions free-flight trim drives to zero)",
-                                        t.text, t.quantity));
-          return full;
-        }
-      throw rk::Error(fmt::format("trim target '{}': node '{}' has no DOF '{}'", t.text, node, dof));
-    }
-    throw rk::Error(fmt::format("trim target '{}': the model has no node '{}'", t.text, node));
+    const int n = rk_time::node_index(sys, node);
+    if (n < 0) throw rk::Error(fmt::format("trim target '{}': the model has no node '{}'", t.text, node));
+    const rk::NodeKind kind = sys.nodes()[static_cast<std::size_t>(n)].kind;
+    for (int d = 0; d < rk::dof_count(kind); ++d)
+      if (rk::dof_name(kind, d) == dof) {
+        const int full = sys.full_index(n, d);
+        if (sys.independent_of(full) >= 0)
+          throw rk::Error(fmt::format("trim target '{}': {} is free, not held: a reaction target needs the DOF fixed (e.g. the airframe "
+                                      "restrained by a fix constraint, whose reactions free-flight trim drives to zero)",
+                                      t.text, t.quantity));
+        return full;
+      }
+    throw rk::Error(fmt::format("trim target '{}': node '{}' has no DOF '{}'", t.text, node, dof));
   }
 
   int dof_of(const rk::System& sys, const Target& t) const {
