@@ -9,7 +9,9 @@ target_include_directories(rotorkit PUBLIC
 target_include_directories(rotorkit PRIVATE /usr/include/suitesparse)
 # std::filesystem paths in Boost.DLL (no boost_filesystem in our ABI).
 target_compile_definitions(rotorkit PUBLIC BOOST_DLL_USE_STD_FS)
+# The run database (run_db.cpp).
+find_package(SQLite3 REQUIRED)
 target_link_libraries(rotorkit
   PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt Boost::headers ${CMAKE_DL_LIBS}
-  PRIVATE tomlplusplus::tomlplusplus umfpack klu cholmod amd colamd btf suitesparseconfig)
+  PRIVATE tomlplusplus::tomlplusplus SQLite::SQLite3 umfpack klu cholmod amd colamd btf suitesparseconfig)
 add_subdirectory(numerics)

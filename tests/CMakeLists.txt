@@ -66,3 +66,18 @@ rotorkit_add_test_executable(test_aero_output test_aero_output.cpp)
 target_link_libraries(test_aero_output PRIVATE rotorkit::numerics)
 add_dependencies(test_aero_output ${_all_plugins})
 add_test(NAME aero_output.tests COMMAND test_aero_output)
+
+# The run database: concurrent writers, runs list/show/diff, restart bit for bit, a killed run, bad databases.
+rotorkit_add_test_executable(test_run_db test_run_db.cpp)
+find_package(SQLite3 REQUIRED)
+target_link_libraries(test_run_db PRIVATE SQLite::SQLite3)
+target_compile_definitions(test_run_db PRIVATE ROTORKIT_CLI="$<TARGET_FILE:rotorkit_cli>")
+add_dependencies(test_run_db rotorkit_cli ${_all_plugins})
+add_test(NAME run_db.tests COMMAND test_run_db)
+
+# Keep this last: no test records into the user's run database (rotorkit run records every run);
+# each test's runs go to its own database under the build tree.
+get_property(_tests DIRECTORY PROPERTY TESTS)
+foreach(t ${_tests})
+  set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "ROTORKIT_DB=${CMAKE_CURRENT_BINARY_DIR}/run_databases/${t}.sqlite")
+endforeach()

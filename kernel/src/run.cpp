@@ -4,8 +4,10 @@
 #include <cmath>
 #include <map>
 #include <optional>
+#include <variant>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include "rotorkit/abi.hpp"
@@ -43,17 +45,24 @@ class RunContext final : public AnalysisContext {
     controls_ = u;
   }
   // Start from where another pipeline ended: its state when the DOFs are the same, its controls
-  // when it set some and the model has as many.
-  void start_from(const PipelineEnd& end) {
+  // when it set some and the model has as many. A sweep's point starts its own time (keep_time
+  // false); a restart continues the saved one.
+  void start_from(const PipelineEnd& end, bool keep_time = false) {
     if (end.state.q.size() == state_.q.size()) {
       state_ = end.state;
-      state_.time = 0.0;  // each point's analyses start their own time
+      if (!keep_time) state_.time = 0.0;
     } else {
       spdlog::debug("continuation: {} DOFs here, {} at the previous point: starting from rest", state_.q.size(), end.state.q.size());
     }
     if (end.controls && end.controls->size() == static_cast<Eigen::Index>(system_->controls().size())) set_controls(*end.controls);
   }
   PipelineEnd end() const { return {state_, controls_}; }
+  // The state with its DOF labels and the controls, as the run database saves it.
+  RunState saved() const {
+    RunState r{system_->dof_labels(), state_, {}, controls_, {}};
+    for (const auto& c : system_->controls()) r.control_names.push_back(c.name);
+    return r;
+  }
   SystemState& state() override { return state_; }
   OutputSink& output() override { return out_; }
   void progress(const std::string& line) override {
@@ -102,7 +111,150 @@ std::string json_string(const std::string& s) {
   return out + "\"";
 }
 
+// Passes tables and files on to the run's sink, keeping the headline results of the tables.
+class RecordingSink final : public OutputSink {
+ public:
+  explicit RecordingSink(OutputSink& to) : to_(to) {}
+  void write_table(const Table& table) override {
+    to_.write_table(table);
+    for (auto& r : headline_results(table)) results.push_back(std::move(r));
+  }
+  void write_file(const std::string& name, const std::string& content) override { to_.write_file(name, content); }
+  std::vector<std::pair<std::string, double>> results;
+
+ private:
+  OutputSink& to_;
+};
+
+bool ends_with(const std::string& s, const std::string& tail) { return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0; }
+
+// The plugins a model uses (by its elements, constraints and analyses), one per library.
+std::vector<RunStart::Plugin> plugins_used(const ModelInput& input, const Registry& registry) {
+  std::map<std::string, const ModelInfo*> used;
+  std::vector<const InstanceInput*> instances = input.all_elements();
+  for (const auto* c : input.all_constraints()) instances.push_back(c);
+  for (const auto& a : input.analyses) instances.push_back(&a);
+  for (const auto* in : instances) {
+    const ModelInfo& info = registry.find(in->interface, in->type);
+    used.emplace(info.library, &info);
+  }
+  std::vector<RunStart::Plugin> out;
+  for (const auto& [library, info] : used) out.push_back({info->plugin, info->plugin_version, library});
+  return out;
+}
+
+// A saved state (a restart) as this model's start: its DOFs matched by label, its controls by
+// name; anything else is an input error naming the saved run.
+PipelineEnd restart_end(const RunState& saved, const System& sys) {
+  const auto& labels = sys.dof_labels();
+  std::map<std::string, Eigen::Index> at;
+  for (std::size_t j = 0; j < saved.dof_labels.size(); ++j) at[saved.dof_labels[j]] = static_cast<Eigen::Index>(j);
+  for (const auto& l : labels)
+    if (!at.count(l))
+      throw Error(fmt::format("cannot restart from {}: this model's DOF '{}' is not in its saved state ({} DOFs there, {} here)", saved.source, l,
+                              saved.dof_labels.size(), labels.size()));
+  if (saved.dof_labels.size() != labels.size()) {
+    std::map<std::string, int> here;
+    for (const auto& l : labels) here[l] = 1;
+    for (const auto& l : saved.dof_labels)
+      if (!here.count(l))
+        throw Error(fmt::format("cannot restart from {}: its saved DOF '{}' is not a free DOF of this model ({} DOFs there, {} here)", saved.source, l,
+                                saved.dof_labels.size(), labels.size()));
+  }
+  PipelineEnd end;
+  end.state.resize(static_cast<int>(labels.size()));
+  end.state.time = saved.state.time;
+  end.state.load_scale = saved.state.load_scale;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const Eigen::Index j = at[labels[i]], k = static_cast<Eigen::Index>(i);
+    end.state.q[k] = saved.state.q[j], end.state.qd[k] = saved.state.qd[j], end.state.qdd[k] = saved.state.qdd[j];
+  }
+  if (saved.controls) {
+    const auto controls = sys.controls();
+    std::vector<std::string> names;
+    for (const auto& c : controls) names.push_back(c.name);
+    if (names != saved.control_names)
+      throw Error(fmt::format("cannot restart from {}: it saved the controls [{}] and this model has [{}]", saved.source,
+                              fmt::join(saved.control_names, ", "), fmt::join(names, ", ")));
+    end.controls = saved.controls;
+  }
+  return end;
+}
+
 }  // namespace
+
+std::vector<std::pair<std::string, double>> headline_results(const Table& table) {
+  std::vector<std::pair<std::string, double>> out;
+  auto col = [&](const std::string& name) {
+    for (std::size_t c = 0; c < table.columns.size(); ++c)
+      if (table.columns[c] == name) return static_cast<int>(c);
+    return -1;
+  };
+  auto text = [](const Table::Cell& c) {
+    if (const auto* s = std::get_if<std::string>(&c)) return *s;
+    if (const auto* l = std::get_if<long>(&c)) return std::to_string(*l);
+    return fmt::format("{}", std::get<double>(c));
+  };
+  auto number = [](const Table::Cell& c) -> std::optional<double> {
+    if (const auto* d = std::get_if<double>(&c)) return *d;
+    if (const auto* l = std::get_if<long>(&c)) return static_cast<double>(*l);
+    return std::nullopt;
+  };
+  // Rows of the table, each row's key from the key columns and the chosen value columns.
+  auto take = [&](const std::vector<std::string>& keys, const std::vector<std::string>& values, std::size_t max_rows,
+                  const std::function<bool(const std::vector<Table::Cell>&)>& keep = nullptr) {
+    std::vector<int> kc, vc;
+    for (const auto& k : keys) kc.push_back(col(k));
+    for (const auto& v : values) vc.push_back(col(v));
+    for (int c : kc)
+      if (c < 0) return;
+    std::size_t rows = 0;
+    for (const auto& row : table.rows) {
+      if (row.size() != table.columns.size() || (keep && !keep(row))) continue;
+      if (++rows > max_rows) break;
+      std::string key = table.name;
+      for (std::size_t k = 0; k < kc.size(); ++k) key += k == 0 && keys[0] == "mode" ? "[" + text(row[kc[k]]) + "]" : "." + text(row[kc[k]]);
+      for (std::size_t v = 0; v < vc.size(); ++v)
+        if (vc[v] >= 0)
+          if (auto x = number(row[vc[v]])) out.emplace_back(vc.size() == 1 && values[v] == "reaction" ? key : key + "." + values[v], *x);
+    }
+  };
+  if (table.name == "modes" || ends_with(table.name, "_modes")) {
+    take({"mode"}, {"freq_hz", "damping_ratio"}, 20);
+  } else if (table.name == "trim") {
+    // quantity: "control <name>", "target <text>", "<rotor> <quantity>"; value, and a target's residual.
+    const int q = col("quantity"), v = col("value"), r = col("residual");
+    if (q < 0 || v < 0) return out;
+    for (const auto& row : table.rows) {
+      if (row.size() != table.columns.size()) continue;
+      std::string key = "trim." + text(row[static_cast<std::size_t>(q)]);
+      if (const auto space = key.find(' '); space != std::string::npos) key[space] = '.';
+      if (auto x = number(row[static_cast<std::size_t>(v)])) out.emplace_back(key, *x);
+      if (r >= 0)
+        if (auto x = number(row[static_cast<std::size_t>(r)])) out.emplace_back(key + ".residual", *x);
+    }
+  } else if (table.name == "rotor_harmonics") {
+    // Each rotor quantity's mean; the harmonics of the hub loads in global axes.
+    const int q = col("quantity"), h = col("harmonic"), c = col("cosine"), a = col("amplitude"), rc = col("rotor");
+    if (q < 0 || h < 0 || c < 0 || a < 0 || rc < 0) return out;
+    for (const auto& row : table.rows) {
+      if (row.size() != table.columns.size()) continue;
+      const std::string quantity = text(row[static_cast<std::size_t>(q)]), key = "rotor_harmonics." + text(row[static_cast<std::size_t>(rc)]) + "." + quantity;
+      const auto n = number(row[static_cast<std::size_t>(h)]);
+      if (!n) continue;
+      if (*n == 0) {
+        if (auto x = number(row[static_cast<std::size_t>(c)])) out.emplace_back(key + ".mean", *x);
+      } else if (ends_with(quantity, "_global")) {
+        if (auto x = number(row[static_cast<std::size_t>(a)])) out.emplace_back(fmt::format("{}.{}p.amplitude", key, *n), *x);
+      }
+    }
+  } else if (table.name == "reactions") {
+    take({"node", "dof"}, {"reaction"}, 60);
+  } else if (table.name == "vibration") {
+    take({"node", "direction", "harmonic"}, {"amplitude_g"}, 60);
+  }
+  return out;
+}
 
 namespace {
 
@@ -113,12 +265,15 @@ struct Timing {
 
 // Run the model's analyses in order on one shared state, writing through `out`; from `start`
 // when given (a continued sweep's previous point), leaving where it ended in `end`.
+// A restart (`keep_time`) continues the start's time; the recorder hears of each analysis.
 std::vector<Timing> run_pipeline(const ModelInput& input, const AssembledModel& model, OutputSink& out, const Registry& registry,
                                  const std::function<void(const std::string&)>& progress, const PipelineEnd* start = nullptr,
-                                 PipelineEnd* end = nullptr) {
+                                 PipelineEnd* end = nullptr, bool keep_time = false, RunRecorder* recorder = nullptr,
+                                 const std::string& name_suffix = "") {
   using clock = std::chrono::steady_clock;
-  RunContext ctx(model, out, progress);
-  if (start) ctx.start_from(*start);
+  RecordingSink sink(out);
+  RunContext ctx(model, sink, progress);
+  if (start) ctx.start_from(*start, keep_time);
   std::vector<Timing> timings;
   NoNodesContext bctx(input.file.parent_path().empty() ? "." : input.file.parent_path());
   for (const auto& a : input.analyses) {
@@ -138,6 +293,7 @@ std::vector<Timing> run_pipeline(const ModelInput& input, const AssembledModel& 
                   ExitCode::plugin_error);
     }
     ctx.progress(fmt::format("{}: running", a.describe()));
+    sink.results.clear();
     const auto ta = clock::now();
     try {
       analysis->run(ctx);
@@ -152,6 +308,7 @@ std::vector<Timing> run_pipeline(const ModelInput& input, const AssembledModel& 
                   ExitCode::internal_error);
     }
     timings.push_back({a.name, a.type, std::chrono::duration<double>(clock::now() - ta).count()});
+    if (recorder) recorder->analysis_done({a.name + name_suffix, a.type, timings.back().seconds, std::move(sink.results)}, ctx.saved());
   }
   if (end) *end = ctx.end();
   return timings;
@@ -210,6 +367,22 @@ fs::path run_model(const fs::path& model_file, const RunOptions& options, Regist
   AssembledModel model(input, registry);
   fs::path out_path = options.output.empty() ? fs::path(model_file.stem().string() + "_out") : options.output;
   OutputFolder out(out_path);
+  const std::vector<RunStart::Plugin> plugins = plugins_used(input, registry);
+  std::optional<PipelineEnd> restart;
+  if (options.restart) restart = restart_end(*options.restart, model);
+  RunRecorder* recorder = options.recorder;
+  if (recorder)
+    recorder->started({fs::absolute(model_file), fs::absolute(out_path), input.title, input.input_hash, export_model(input), plugins});
+  // The end of a failed run is recorded on the way out; a recorder's own failure there is said,
+  // not put in place of the run's error.
+  auto record_failure = [&](const std::string& error) {
+    if (!recorder) return;
+    try {
+      recorder->finished(false, error, std::chrono::duration<double>(clock::now() - t0).count());
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+    }
+  };
   std::vector<Timing> timings;
   std::string sweep_json;
   // run.json: what ran, with what, how long; `status` is "ok", or "failed" with the error when an
@@ -223,19 +396,11 @@ fs::path run_model(const fs::path& model_file, const RunOptions& options, Regist
     j += fmt::format("  \"dofs\": {{\"total\": {}, \"independent\": {}}},\n", model.full_size(), model.size());
     j += sweep_json;
     // The plugins this model used (by its elements, constraints and analyses), with versions.
-    std::map<std::string, const ModelInfo*> used;
-    std::vector<const InstanceInput*> instances = input.all_elements();
-    for (const auto* c : input.all_constraints()) instances.push_back(c);
-    for (const auto& a : input.analyses) instances.push_back(&a);
-    for (const auto* in : instances) {
-      const ModelInfo& info = registry.find(in->interface, in->type);
-      used.emplace(info.library, &info);
-    }
     j += "  \"plugins\": [";
     bool first = true;
-    for (const auto& [library, info] : used) {
-      j += fmt::format("{}\n    {{\"name\": {}, \"version\": {}, \"library\": {}}}", first ? "" : ",", json_string(info->plugin),
-                       json_string(info->plugin_version), json_string(library));
+    for (const auto& p : plugins) {
+      j += fmt::format("{}\n    {{\"name\": {}, \"version\": {}, \"library\": {}}}", first ? "" : ",", json_string(p.name),
+                       json_string(p.version), json_string(p.library));
       first = false;
     }
     j += "\n  ],\n  \"analyses\": [";
@@ -252,13 +417,13 @@ fs::path run_model(const fs::path& model_file, const RunOptions& options, Regist
   };
   try {
     if (!input.sweep) {
-      timings = run_pipeline(input, model, out, registry, options.progress);
+      timings = run_pipeline(input, model, out, registry, options.progress, restart ? &*restart : nullptr, nullptr, true, recorder);
     } else {
       // Each point: the model re-read with the parameter set, the whole pipeline, its tables in
       // point_NNN/; the modes of all points tracked and written as sweep_modes.csv and plots.
       const SweepInput& sweep = *input.sweep;
       SweepCollector collector(sweep);
-      std::optional<PipelineEnd> previous;
+      std::optional<PipelineEnd> previous = restart;
       for (std::size_t i = 0; i < sweep.values.size(); ++i) {
         const ParameterOverride o{sweep.parameter, sweep.values[i]};
         if (options.progress) options.progress(fmt::format("sweep: point {}/{}: {} = {}", i + 1, sweep.values.size(), sweep.parameter, o.value));
@@ -266,7 +431,8 @@ fs::path run_model(const fs::path& model_file, const RunOptions& options, Regist
         AssembledModel point_model(point, registry);
         PrefixSink sink(out, fmt::format("point_{:03}/", i + 1));
         PipelineEnd end;
-        auto t = run_pipeline(point, point_model, sink, registry, options.progress, previous ? &*previous : nullptr, &end);
+        auto t = run_pipeline(point, point_model, sink, registry, options.progress, previous ? &*previous : nullptr, &end,
+                              i == 0 && restart.has_value(), recorder, fmt::format("@{}", i + 1));
         if (sweep.continuation) previous = std::move(end);
         for (auto& x : t) x.name = fmt::format("{}@{}", x.name, i + 1);
         timings.insert(timings.end(), t.begin(), t.end());
@@ -280,13 +446,25 @@ fs::path run_model(const fs::path& model_file, const RunOptions& options, Regist
     // in NAME.failed, beside (never over) an earlier result in NAME.
     if (e.code() == ExitCode::solver_error && !out.files().empty()) {
       write_manifest("failed", e.what());
-      throw Error(fmt::format("{} (results written so far are in {}; {} is left as it was)", e.what(), out.failed_path().string(),
-                              out.final_path().string()),
-                  e.code());
+      Error failed(fmt::format("{} (results written so far are in {}; {} is left as it was)", e.what(), out.failed_path().string(),
+                               out.final_path().string()),
+                   e.code());
+      record_failure(failed.what());
+      throw failed;
     }
+    record_failure(e.what());
+    throw;
+  } catch (const std::exception& e) {
+    record_failure(e.what());
     throw;
   }
-  write_manifest("ok", "");
+  try {
+    write_manifest("ok", "");
+  } catch (const std::exception& e) {
+    record_failure(e.what());
+    throw;
+  }
+  if (recorder) recorder->finished(true, "", std::chrono::duration<double>(clock::now() - t0).count());
   return out_path;
 }
 

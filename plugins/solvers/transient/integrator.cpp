@@ -329,7 +329,14 @@ bool Integrator::try_step(double h, double t1) {
 
 void Integrator::advance(double h) {
   ++stats_.steps;
-  if (h != clock_.h) clock_ = {x_.time, h, 0};
+  if (h != clock_.h) {
+    // The first step after start(): a start time on this step's grid from t = 0 (the end of an
+    // earlier march with this step, a restart from the run database) continues that grid, so the
+    // times, and the forcing at them, are those of the uninterrupted march bit for bit.
+    const double n = clock_.h == 0.0 && clock_.n == 0 ? std::round(x_.time / h) : 0.0;
+    if (n >= 1 && n < 9e15 && n * h == x_.time) clock_ = {0.0, h, static_cast<long>(n)};
+    else clock_ = {x_.time, h, 0};
+  }
   // Substeps of a halved step end at x_.time + hh, the last one at the step's end.
   auto sub = [&](auto&& self, double hh, double t1, int depth) -> void {
     if (try_step(hh, t1)) {

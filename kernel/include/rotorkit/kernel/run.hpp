@@ -3,17 +3,64 @@
 // state, write results and run.json into the output folder.
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
+#include <utility>
+#include <vector>
+
+#include "rotorkit/system.hpp"
 
 namespace rk {
 
 class Registry;
 class PluginLoader;
+struct Table;
+
+// What a run reports to a recorder (the run database, run_db.hpp) as it goes.
+struct RunStart {
+  std::filesystem::path model_file, output;  // absolute
+  std::string title, input_hash, resolved_input;  // resolved_input: `rotorkit export` of the model as read
+  struct Plugin {
+    std::string name, version, library;
+  };
+  std::vector<Plugin> plugins;  // those the model's elements, constraints and analyses use
+};
+// A pipeline's state with its DOF labels and the controls (names and values; none when no
+// analysis set them): what the end of an analysis leaves and a restart starts from.
+struct RunState {
+  std::vector<std::string> dof_labels;
+  SystemState state;
+  std::vector<std::string> control_names;
+  std::optional<Eigen::VectorXd> controls;
+  std::string source;  // for messages: "run 12 of the run database 'F'"
+};
+struct AnalysisRecord {
+  std::string name, type;
+  double wall_s = 0.0;
+  // Headline results: named scalars the kernel reads from the known tables the analysis wrote
+  // (modes: frequency and damping; trim: controls, targets and residuals; rotor_harmonics: the
+  // rotor loads' mean and harmonics; reactions; vibration) — headline_results().
+  std::vector<std::pair<std::string, double>> results;
+};
+class RunRecorder {
+ public:
+  virtual ~RunRecorder() = default;
+  virtual void started(const RunStart& start) = 0;                            // the model is read and assembled
+  virtual void analysis_done(const AnalysisRecord& record, const RunState& end) = 0;  // after each analysis
+  virtual void finished(bool ok, const std::string& error, double total_wall_s) = 0;  // the run ended (or threw)
+};
+
+// The headline scalars of one result table (empty for a table that is not one of the known ones).
+std::vector<std::pair<std::string, double>> headline_results(const Table& table);
 
 struct RunOptions {
   std::filesystem::path output;           // default: <model stem>_out in the current folder
   std::function<void(const std::string&)> progress;  // progress lines (null: none)
   std::string sweep;  // "PARAM=START:STOP:COUNT" or "PARAM=V1,V2,...": sweep without editing the model (replaces its [sweep])
+  RunRecorder* recorder = nullptr;  // told of the run's start, each analysis and its end (null: nothing recorded)
+  // Start from this state (a saved run's end, by DOF label; its time kept) and its controls
+  // instead of rest; throws rk::Error when the model's DOFs or controls are not the saved ones.
+  const RunState* restart = nullptr;
 };
 
 // Parse a command-line sweep ("rotor.omega=0:12:13", "damper_1.c=10,20,40"); throws rk::Error.
