@@ -37,6 +37,10 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(Boost 1.70 REQUIRED)
+# HDF5 results (kernel/src/hdf5.cpp; linked privately by the kernel, and by tests that read files back).
+# (pkg-config: Debian's hdf5.pc; CMake's FindHDF5 would need the C language enabled.)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
 
 include(sdk/cmake/RotorkitPlugin.cmake)
 if(ROTORKIT_BUILD_TESTS)

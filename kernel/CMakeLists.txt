@@ -13,5 +13,5 @@ target_compile_definitions(rotorkit PUBLIC BOOST_DLL_USE_STD_FS)
 find_package(SQLite3 REQUIRED)
 target_link_libraries(rotorkit
   PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt Boost::headers ${CMAKE_DL_LIBS}
-  PRIVATE tomlplusplus::tomlplusplus SQLite::SQLite3 umfpack klu cholmod amd colamd btf suitesparseconfig)
+  PRIVATE tomlplusplus::tomlplusplus PkgConfig::HDF5 SQLite::SQLite3 umfpack klu cholmod amd colamd btf suitesparseconfig)
 add_subdirectory(numerics)

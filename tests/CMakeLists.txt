@@ -81,3 +81,25 @@ get_property(_tests DIRECTORY PROPERTY TESTS)
 foreach(t ${_tests})
   set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "ROTORKIT_DB=${CMAKE_CURRENT_BINARY_DIR}/run_databases/${t}.sqlite")
 endforeach()
+
+# Results for other programs: HDF5 (read back with the HDF5 C API) and ParaView files (parsed back).
+rotorkit_add_test_executable(test_results_files test_results_files.cpp)
+target_link_libraries(test_results_files PRIVATE rotorkit::numerics PkgConfig::HDF5)
+target_compile_definitions(test_results_files PRIVATE ROTORKIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(test_results_files ${_all_plugins})
+add_test(NAME results_files.tests COMMAND test_results_files)
+# The same files opened by the Python readers users have (Debian's interpreter and packages, which
+# ./rk installs: python3-h5py, python3-numpy, python3-meshio): bit-identical matrices through h5py,
+# point and cell counts through meshio.
+execute_process(COMMAND /usr/bin/python3 -c "import h5py, numpy" RESULT_VARIABLE _rotorkit_no_h5py OUTPUT_QUIET ERROR_QUIET)
+if(_rotorkit_no_h5py EQUAL 0)
+  add_test(NAME results_files.h5py COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_h5py.py $<TARGET_FILE:rotorkit_cli>)
+else()
+  message(STATUS "/usr/bin/python3 has no h5py and numpy (Debian python3-h5py python3-numpy): results_files.h5py left out")
+endif()
+execute_process(COMMAND /usr/bin/python3 -c "import meshio" RESULT_VARIABLE _rotorkit_no_meshio OUTPUT_QUIET ERROR_QUIET)
+if(_rotorkit_no_meshio EQUAL 0)
+  add_test(NAME results_files.meshio COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_meshio.py $<TARGET_FILE:rotorkit_cli>)
+else()
+  message(STATUS "/usr/bin/python3 has no meshio (Debian python3-meshio): results_files.meshio left out")
+endif()

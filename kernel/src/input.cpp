@@ -116,7 +116,7 @@ class Reader {
     }
     ModelInput m;
     m.input_hash = fnv1a64_hex(text);
-    check_keys(root, {"title", "plugins", "global_frame", "nodes", "elements", "constraints", "subsystems", "analyses", "sweep", "controls"}, "the model");
+    check_keys(root, {"title", "plugins", "global_frame", "nodes", "elements", "constraints", "subsystems", "analyses", "sweep", "controls", "output"}, "the model");
     if (auto sw = root["sweep"]) m.sweep = read_sweep(*sw.node());
     if (override_value) apply(root, *override_value, m.sweep ? m.sweep->where : SourceLocation{file_});
     if (auto g = root["global_frame"]) {  // after the sweep's value is set: it may be the flight speed
@@ -127,6 +127,16 @@ class Reader {
                         Eigen::Vector3d(p.reals("gravity").data()), p.real("roll"), p.real("pitch")};
     }
     if (auto t = root["title"]) m.title = expect_string(*t.node(), "title");
+    if (auto o = root["output"]) {  // [output]: how the run's tables are written
+      const auto* t = o.as_table();
+      if (!t) fail(*o.node(), "'output' must be a table ([output])");
+      static const ParamList spec = {
+          rk::text("format", "the run's tables: csv (one NAME.csv each), hdf5 (groups of results.h5, docs/hdf5_layout.md) or both")
+              .one_of({"csv", "hdf5", "both"})
+              .def(std::string("csv")),
+      };
+      m.table_format = read_params(*t, spec, {}, "[output]").text("format");
+    }
     if (auto p = root["plugins"]) {
       const auto* arr = p.as_array();
       if (!arr) fail(*p.node(), "'plugins' must be an array of library paths");
@@ -763,6 +773,7 @@ std::string export_model(const ModelInput& m) {
     out << "\n[[controls]]\nname = " << to_toml(c.name) << "\nunit = " << to_toml(c.unit) << "\nvalue = " << to_toml(c.value)
         << "\ndrives = " << to_toml(drives) << "\ngains = " << to_toml(gains) << "\n";
   }
+  if (m.table_format != "csv") out << "\n[output]\nformat = " << to_toml(m.table_format) << "\n";
   if (m.sweep)
     out << "\n[sweep]\nparameter = " << to_toml(m.sweep->parameter) << "\nvalues = " << to_toml(m.sweep->values)
         << "\ncontinuation = " << (m.sweep->continuation ? "true" : "false") << "\n";

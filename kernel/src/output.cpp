@@ -1,5 +1,6 @@
 #include "rotorkit/kernel/output.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -11,6 +12,7 @@
 #include <unistd.h>
 
 #include "rotorkit/error.hpp"
+#include "rotorkit/hdf5.hpp"
 
 namespace rk {
 
@@ -64,6 +66,7 @@ OutputFolder::OutputFolder(fs::path final_path) : final_(std::move(final_path)) 
 }
 
 OutputFolder::~OutputFolder() {
+  results_.reset();  // an unfinished results.h5 is removed with its folder
   if (!committed_) {
     std::error_code ec;
     fs::remove_all(temp_, ec);
@@ -71,13 +74,38 @@ OutputFolder::~OutputFolder() {
 }
 
 void OutputFolder::write_file(const std::string& name, const std::string& content) {
-  fs::path p = temp_ / name;
+  const fs::path p = temp_ / name, partial = p.string() + ".partial";
   std::error_code ec;
   fs::create_directories(p.parent_path(), ec);
-  std::ofstream out(p, std::ios::binary);
-  out << content;
-  if (!out) throw Error(fmt::format("cannot write {}", (final_ / name).string()));
-  files_.push_back(name);
+  // The cause in the system's words (a full disk, a name that is a folder, permissions).
+  auto fail = [&](int err) {
+    std::error_code rm;
+    fs::remove(partial, rm);
+    throw Error(fmt::format("cannot write {}: {}", (final_ / name).string(), std::strerror(err)));
+  };
+  {
+    errno = 0;
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    if (!out) fail(errno ? errno : EIO);
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.close();
+    if (!out) fail(errno ? errno : EIO);
+  }
+  if (::rename(partial.c_str(), p.c_str()) != 0) fail(errno);
+  if (std::find(files_.begin(), files_.end(), name) == files_.end()) files_.push_back(name);
+}
+
+void OutputFolder::set_table_format(const std::string& format) {
+  if (format != "csv" && format != "hdf5" && format != "both")
+    throw Error(fmt::format("internal: table format '{}' (expected csv, hdf5 or both)", format), ExitCode::internal_error);
+  csv_ = format != "hdf5";
+  hdf5_ = format != "csv";
+}
+
+void OutputFolder::close_results() {
+  if (!results_) return;
+  results_->close();
+  results_.reset();
 }
 
 std::string to_csv(const Table& table) {
@@ -103,7 +131,16 @@ std::string to_csv(const Table& table) {
   return out;
 }
 
-void OutputFolder::write_table(const Table& table) { write_file(table.name + ".csv", to_csv(table)); }
+void OutputFolder::write_table(const Table& table) {
+  if (csv_) write_file(table.name + ".csv", to_csv(table));
+  if (!hdf5_) return;
+  if (!results_) {
+    results_ = std::make_unique<hdf5::File>(temp_ / "results.h5");
+    if (std::find(files_.begin(), files_.end(), "results.h5") == files_.end()) files_.push_back("results.h5");
+  }
+  results_->remove(table.name);  // a table written again replaces the earlier one, as its CSV file does
+  results_->table(table.name, table);
+}
 
 // The finished temporary folder becomes `target`. An existing target is swapped with it in one
 // atomic exchange, then removed from the temporary name; where the file system has no exchange,
@@ -155,6 +192,7 @@ void OutputFolder::move_into(const fs::path& target) {
 }
 
 void OutputFolder::commit() {
+  close_results();
   move_into(final_);
   // A failed run's partial results beside NAME are out of date now.
   std::error_code ec;
@@ -164,6 +202,9 @@ void OutputFolder::commit() {
   }
 }
 
-void OutputFolder::commit_failed() { move_into(failed_path()); }
+void OutputFolder::commit_failed() {
+  close_results();
+  move_into(failed_path());
+}
 
 }  // namespace rk

@@ -367,6 +367,7 @@ fs::path run_model(const fs::path& model_file, const RunOptions& options, Regist
   AssembledModel model(input, registry);
   fs::path out_path = options.output.empty() ? fs::path(model_file.stem().string() + "_out") : options.output;
   OutputFolder out(out_path);
+  out.set_table_format(input.table_format);  // [output] format: CSV files, results.h5 or both
   const std::vector<RunStart::Plugin> plugins = plugins_used(input, registry);
   std::optional<PipelineEnd> restart;
   if (options.restart) restart = restart_end(*options.restart, model);

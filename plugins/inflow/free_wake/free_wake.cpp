@@ -16,6 +16,7 @@
 #include <rotorkit/inflow.hpp>
 #include <rotorkit/plot.hpp>
 #include <rotorkit/plugin.hpp>
+#include <rotorkit/vtk.hpp>
 
 #include "free_wake_solver.hpp"
 
@@ -127,6 +128,55 @@ void write_history(rk::AnalysisContext& ctx, const rk::free_wake::Result& res, c
   ctx.output().write_file(name + ".svg", rk::Plot{"Free-wake Newton iterations", "iteration", "log10 residual (R)", series}.svg());
 }
 
+rk::ParamSpec paraview_param(const std::string& files) {
+  return rk::flag("paraview", "also write the wake for ParaView: " + files +
+                                  " (tip vortices and inboard trailers through their markers, in rotor radii; docs/paraview.md)")
+      .def(false);
+}
+
+// The wake with blade 0 at azimuth step i as a ParaView grid: per blade, its tip vortex and its
+// free inboard trailers through their markers (the points), a line cell from each marker to the
+// next (hub frame, rotor radii: x aft, y to the advancing side, z up the shaft); point data
+// wake_age_deg, cell data blade and filament (0 tip vortex, 1 inboard trailer, 2 Landgrebe's
+// prescribed tip vortex, given `landgrebe`).
+rk::vtk::Grid wake_grid(const rk::free_wake::Settings& s, const rk::free_wake::Result& res, int i, const rk::wake::Landgrebe* landgrebe) {
+  rk::vtk::Grid g;
+  rk::vtk::DataArray age{"wake_age_deg", 1, {}}, blade{"blade", 1, {}, true}, filament{"filament", 1, {}, true};
+  const int N = s.steps_per_rev;
+  auto line = [&](const std::vector<Eigen::Vector3d>& pts, int b, int kind) {
+    const int first = static_cast<int>(g.points.size());
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      g.points.push_back(pts[k]);
+      age.values.push_back(res.age[k] * deg);
+      if (k == 0) continue;
+      g.cells.push_back({rk::vtk::CellType::line, {first + static_cast<int>(k) - 1, first + static_cast<int>(k)}});
+      blade.values.push_back(b), filament.values.push_back(kind);
+    }
+  };
+  for (int b = 0; b < s.blades; ++b) {
+    const int l = (i + b * N / s.blades) % N;  // blade b now is where blade 0 is at step l
+    const std::size_t level = res.tip.size() == 1 ? 0 : static_cast<std::size_t>(l);
+    std::vector<Eigen::Vector3d> tip;
+    for (std::size_t k = 0; k < res.tip[level].size(); ++k) tip.push_back(rk::free_wake::hub_marker(s, res, l, static_cast<int>(k)));
+    line(tip, b, 0);
+    if (level < res.inboard.size())
+      for (const auto& trailer : res.inboard[level]) {
+        std::vector<Eigen::Vector3d> pts;
+        for (const auto& p : trailer) pts.push_back(rk::free_wake::rotate(l * rk::free_wake::step(s), p));
+        line(pts, b, 1);
+      }
+    if (landgrebe) {
+      std::vector<Eigen::Vector3d> pts;
+      for (double a : res.age) pts.push_back(landgrebe->tip(l * rk::free_wake::step(s), a));
+      line(pts, b, 2);
+    }
+  }
+  g.set_point_data(std::move(age));
+  g.set_cell_data(std::move(blade));
+  g.set_cell_data(std::move(filament));
+  return g;
+}
+
 class FreeWakeHover final : public rk::Analysis {
  public:
   static rk::ParamList params() {
@@ -147,6 +197,7 @@ class FreeWakeHover final : public rk::Analysis {
         rk::integer("threads", "1", "threads for the Biot-Savart sums (0: all hardware threads)").min(0).max(256).def(0L),
     };
     for (auto& q : loading_params(false)) p.push_back(q);
+    p.push_back(paraview_param("paraview/free_wake.vtu, with Landgrebe's prescribed tip vortices"));
     return p;
   }
 
@@ -160,6 +211,7 @@ class FreeWakeHover final : public rk::Analysis {
     s_.tolerance = p.real("tolerance"), s_.max_iterations = static_cast<int>(p.integer("max_iterations"));
     s_.threads = static_cast<unsigned>(p.integer("threads"));
     read_loading(p, s_, false);
+    paraview_ = p.flag("paraview");
   }
 
   void run(rk::AnalysisContext& ctx) override {
@@ -180,6 +232,7 @@ class FreeWakeHover final : public rk::Analysis {
       fz.x.push_back(a), fz.y.push_back(p.z()), lz.x.push_back(a), lz.y.push_back(lg.axial(res.age[k]));
     }
     ctx.output().write_table(geo);
+    if (paraview_) ctx.output().write_file("paraview/free_wake.vtu", rk::vtk::vtu(wake_grid(s_, res, 0, &lg)));
     write_history(ctx, res, "free_wake_history", false);
     const std::string title = fmt::format("{}-bladed rotor in hover, CT = {}", s_.blades, s_.ct);
     ctx.output().write_file("tip_vortex_radius.svg", rk::Plot{"Tip vortex contraction: " + title, "wake age (deg)", "r / R", {fr, lr}}.svg());
@@ -225,6 +278,7 @@ class FreeWakeHover final : public rk::Analysis {
 
  private:
   rk::free_wake::Settings s_;
+  bool paraview_ = false;
 };
 
 
@@ -238,6 +292,7 @@ class FreeWakeForward final : public rk::Analysis {
     p.push_back(rk::real("ct", "1", "thrust coefficient T / (rho pi R^2 (Omega R)^2)").positive().max(0.05).def(0.006));
     p.push_back(rk::real("mu", "1", "advance ratio V cos(alpha) / (Omega R); 0 solves the periodic equations at hover").min(0.0).max(0.5).def(0.2));
     p.push_back(rk::real("mu_z", "1", "free-stream inflow ratio V sin(alpha) / (Omega R), positive down through the disk").min(-0.2).max(0.2).def(0.0));
+    p.push_back(paraview_param("paraview/free_wake_forward.pvd, the wake at every azimuth step of blade 0"));
     return p;
   }
 
@@ -245,6 +300,7 @@ class FreeWakeForward final : public rk::Analysis {
     read_wake(p, s_);
     read_loading(p, s_, true);
     s_.ct = p.real("ct"), s_.mu = p.real("mu"), s_.mu_z = p.real("mu_z");
+    paraview_ = p.flag("paraview");
   }
 
   void run(rk::AnalysisContext& ctx) override {
@@ -266,6 +322,15 @@ class FreeWakeForward final : public rk::Analysis {
         geo.add({i * 360.0 / N, res.age[k] * deg, p.x(), p.y(), p.z()});
       }
     ctx.output().write_table(geo);
+    if (paraview_) {
+      std::vector<rk::vtk::SeriesEntry> series;
+      for (int i = 0; i < N; ++i) {
+        const std::string file = fmt::format("free_wake_forward/step_{:03}.vtu", i);
+        ctx.output().write_file("paraview/" + file, rk::vtk::vtu(wake_grid(s_, res, i, nullptr)));
+        series.push_back({i * 360.0 / N, file});
+      }
+      ctx.output().write_file("paraview/free_wake_forward.pvd", rk::vtk::pvd(series));
+    }
     // Tip vortices of all blades with blade 0 over the tail (psi = 0): side and top views.
     std::vector<rk::PlotSeries> side, top;
     for (int b = 0; b < s_.blades; ++b) {
@@ -321,6 +386,7 @@ class FreeWakeForward final : public rk::Analysis {
 
  private:
   rk::free_wake::Settings s_;
+  bool paraview_ = false;
 };
 
 // Inflow model: the induced inflow at blade points from the free wake relaxed for the given

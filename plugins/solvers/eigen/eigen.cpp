@@ -22,6 +22,7 @@
 #include <rotorkit/linear_solver.hpp>
 #include <rotorkit/numerics/modes.hpp>
 #include <rotorkit/plugin.hpp>
+#include <rotorkit/vtk.hpp>
 #include <spdlog/spdlog.h>
 
 #include "sparse_modes.hpp"
@@ -66,11 +67,20 @@ class EigenAnalysis final : public rk::Analysis {
         rk::real("shift", "rad/s", "the modes nearest this frequency are written (undamped: omega^2 nearest shift^2; damped: lambda nearest i shift); 0: the lowest")
             .min(0.0)
             .def(0.0),
+        rk::flag("paraview", "also write ParaView files: paraview/structure.vtu and each mode's shape over one cycle, paraview/mode_NNN.pvd "
+                             "(point data displacement, for Warp By Vector; docs/paraview.md)")
+            .def(false),
+        rk::integer("paraview_phases", "1", "with paraview: phases per cycle of each animated mode shape").min(2).max(360).def(16L),
     };
   }
 
   EigenAnalysis(const rk::Params& p, const rk::BuildContext&)
-      : count_(p.integer("modes")), damped_(p.flag("damped")), method_(p.text("method")), shift_(p.real("shift")) {}
+      : count_(p.integer("modes")),
+        damped_(p.flag("damped")),
+        method_(p.text("method")),
+        shift_(p.real("shift")),
+        paraview_(p.flag("paraview")),
+        phases_(p.integer("paraview_phases")) {}
 
   void run(rk::AnalysisContext& ctx) override {
     const rk::System& sys = ctx.system();
@@ -98,6 +108,7 @@ class EigenAnalysis final : public rk::Analysis {
     spdlog::debug("eigen: largest backward error of the {} modes written {:.3g}", modes.size(), backward_error(J, modes));
     ctx.progress(fmt::format("eigen: {} modes, lowest {:.6g} Hz", modes.size(), modes.empty() ? 0.0 : modes[0].lambda.imag() / (2 * std::numbers::pi)));
     write(ctx, modes);
+    if (paraview_) write_paraview(ctx, modes);
   }
 
  private:
@@ -257,10 +268,35 @@ class EigenAnalysis final : public rk::Analysis {
     ctx.output().write_table(shapes);
   }
 
+  // The structure, and each mode's shape animated over one cycle: at phase theta_k = 2 pi k / phases
+  // the displacement Re(phi e^{i theta_k}) (the shape as normalised in mode_shapes.csv), one .vtu
+  // per phase in paraview/mode_NNN/, collected by paraview/mode_NNN.pvd (timestep: the phase in deg).
+  void write_paraview(rk::AnalysisContext& ctx, const std::vector<Mode>& modes) const {
+    const rk::System& sys = ctx.system();
+    rk::vtk::Structure st = rk::vtk::structure(sys);
+    ctx.output().write_file("paraview/structure.vtu", rk::vtk::vtu(st.grid));
+    long index = 0;
+    for (const auto& m : modes) {
+      ++index;
+      const Eigen::VectorXd re = sys.expand(m.shape.real(), true), im = sys.expand(m.shape.imag(), true);
+      std::vector<rk::vtk::SeriesEntry> series;
+      for (long k = 0; k < phases_; ++k) {
+        const double theta = 2 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(phases_);
+        rk::vtk::set_motion(st, sys, std::cos(theta) * re - std::sin(theta) * im);
+        const std::string file = fmt::format("mode_{:03}/phase_{:03}.vtu", index, k);
+        ctx.output().write_file("paraview/" + file, rk::vtk::vtu(st.grid));
+        series.push_back({360.0 * static_cast<double>(k) / static_cast<double>(phases_), file});
+      }
+      ctx.output().write_file(fmt::format("paraview/mode_{:03}.pvd", index), rk::vtk::pvd(series));
+    }
+  }
+
   long count_;
   bool damped_;
   std::string method_;
   double shift_;
+  bool paraview_;
+  long phases_;
 };
 
 }  // namespace

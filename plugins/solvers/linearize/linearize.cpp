@@ -22,6 +22,7 @@
 #include <numbers>
 #include <optional>
 #include <rotorkit/analysis.hpp>
+#include <rotorkit/hdf5.hpp>
 #include <rotorkit/numerics/controls.hpp>
 #include <rotorkit/numerics/modes.hpp>
 #include <rotorkit/plugin.hpp>
@@ -32,6 +33,41 @@ namespace {
 struct Worst {
   double rel = 0.0, analytic = 0.0, numerical = 0.0;
   int row = 0, col = 0;
+};
+
+// Where the matrices go: one file each (format matrix_market: NAME.mtx, csv: NAME.csv with its
+// labels), or all of them in <prefix>linear_model.h5 (format hdf5: datasets NAME, float64 at full
+// precision, with the labels as string datasets and the analysis as attributes; layout in
+// docs/hdf5_layout.md), written when the linearisation is complete.
+class MatrixOutput {
+ public:
+  MatrixOutput(rk::AnalysisContext& ctx, std::string prefix, std::string format)
+      : ctx_(ctx), prefix_(std::move(prefix)), format_(std::move(format)) {
+    if (format_ == "hdf5") h5_.emplace();
+  }
+  // rows_name / columns_name: the label datasets of the rows and columns (hdf5).
+  void write(const std::string& name, const Eigen::MatrixXd& A, const std::vector<std::string>& columns, const std::string& columns_name,
+             const std::string& comment, const std::vector<std::string>& rows = {}, const std::string& rows_name = "") {
+    if (!h5_) return rk::linear::write_matrix(ctx_.output(), prefix_ + name, A, format_, columns, comment, rows);
+    h5_->matrix(name, A);
+    h5_->text_attribute(name, "description", comment);
+    h5_->text_attribute(name, "rows", rows_name.empty() ? columns_name : rows_name);
+    h5_->text_attribute(name, "columns", columns_name);
+    labels(columns_name, columns);
+    if (!rows.empty()) labels(rows_name, rows);
+  }
+  void labels(const std::string& name, const std::vector<std::string>& l) {
+    if (h5_ && !h5_->exists(name)) h5_->strings(name, l);
+  }
+  rk::hdf5::File* h5() { return h5_ ? &*h5_ : nullptr; }
+  void finish() {
+    if (h5_) ctx_.output().write_file(prefix_ + "linear_model.h5", h5_->bytes());
+  }
+
+ private:
+  rk::AnalysisContext& ctx_;
+  std::string prefix_, format_;
+  std::optional<rk::hdf5::File> h5_;
 };
 
 // Worst entry of |A - N|, relative to the max-norm of A (or of N when A is zero).
@@ -64,7 +100,9 @@ class Linearize final : public rk::Analysis {
         rk::text("jacobians", "which matrices are written: the central differences or the analytic Jacobians")
             .one_of({"numerical", "analytic"})
             .def(std::string("numerical")),
-        rk::text("format", "file format of the matrices").one_of({"matrix_market", "csv"}).def(std::string("matrix_market")),
+        rk::text("format", "file format of the matrices: NAME.mtx, NAME.csv, or all in <prefix>linear_model.h5 (docs/hdf5_layout.md)")
+            .one_of({"matrix_market", "csv", "hdf5"})
+            .def(std::string("matrix_market")),
         rk::flag("state_space", "also write the first-order form y' = A y + B f, y = [q; rates of the DOFs with mass]").def(true),
         rk::text("prefix", "prefix of the file names written (several linearisations in one run)").def(std::string("")),
         rk::text("along", "state: linearise once about the pipeline state; period: at each of `steps` times along one period")
@@ -132,30 +170,33 @@ class Linearize final : public rk::Analysis {
       if (p_.flag("check")) check(ctx, A, N);
     }
     const std::string where = fmt::format("about t = {} s", s.time);
-    rk::linear::write_matrix(ctx.output(), pre + "K", W.K, fmt, labels, "dR/dq " + where);
-    rk::linear::write_matrix(ctx.output(), pre + "C", W.C, fmt, labels, "dR/dq' " + where);
-    rk::linear::write_matrix(ctx.output(), pre + "M", W.M, fmt, labels, "dR/dq'' " + where);
+    MatrixOutput out(ctx, pre, fmt);
+    describe(out, sys, s.time);
+    out.write("K", W.K, labels, "dof_labels", "dR/dq " + where);
+    out.write("C", W.C, labels, "dof_labels", "dR/dq' " + where);
+    out.write("M", W.M, labels, "dof_labels", "dR/dq'' " + where);
     const bool controlled = !sys.controls().empty();
     Eigen::MatrixXd G;
     if (controlled) {
       G = rk::linear::control_jacobian(sys, s, p_.real("relative_step"), p_.real("control_step"));
-      rk::linear::write_matrix(ctx.output(), pre + "Ru", G, fmt, rk::linear::control_names(sys), "dR/du (rows: DOFs, columns: controls) " + where,
-                               labels);
-      write_controls(ctx);
+      out.write("Ru", G, rk::linear::control_names(sys), "control_labels", "dR/du (rows: DOFs, columns: controls) " + where, labels, "dof_labels");
+      write_controls(ctx, out);
     }
     rk::Table dofs{pre + "linear_dofs", {"index", "label"}, {}};
     for (int i = 0; i < sys.size(); ++i) dofs.add({static_cast<long>(i + 1), labels[i]});
     ctx.output().write_table(dofs);
-    if (p_.flag("state_space")) write_state_space(ctx, W, controlled ? &G : nullptr, "", where);
+    out.labels("dof_labels", labels);
+    if (p_.flag("state_space")) write_state_space(ctx, out, W, controlled ? &G : nullptr, "", where);
+    out.finish();
     ctx.progress(fmt::format("linearize: {} DOFs{} {}", sys.size(), controlled ? fmt::format(", {} controls", G.cols()) : "", where));
   }
 
  private:
   // A, B (and B_u = -B G with controls) with linear_states.csv.
-  void write_state_space(rk::AnalysisContext& ctx, const rk::linear::DenseJacobians& W, const Eigen::MatrixXd* G, const std::string& suffix,
-                         const std::string& where) const {
+  void write_state_space(rk::AnalysisContext& ctx, MatrixOutput& out, const rk::linear::DenseJacobians& W, const Eigen::MatrixXd* G,
+                         const std::string& suffix, const std::string& where) const {
     const auto& labels = ctx.system().dof_labels();
-    const std::string pre = p_.text("prefix"), fmt = p_.text("format");
+    const std::string pre = p_.text("prefix");
     const auto ss = rk::linear::state_space(W.K, W.C, W.M, labels);
     std::vector<std::string> state_labels;
     rk::Table states{pre + "linear_states", {"index", "label"}, {}};
@@ -163,22 +204,39 @@ class Linearize final : public rk::Analysis {
       state_labels.push_back(ss.label(labels, k));
       states.add({static_cast<long>(k + 1), state_labels.back()});
     }
-    rk::linear::write_matrix(ctx.output(), pre + "A" + suffix, ss.A, fmt, state_labels, "y' = A y + B f " + where);
-    rk::linear::write_matrix(ctx.output(), pre + "B" + suffix, ss.B, fmt, labels, "y' = A y + B f (rows: states, columns: DOF forces) " + where,
-                             state_labels);
+    out.write("A" + suffix, ss.A, state_labels, "state_labels", "y' = A y + B f " + where);
+    out.write("B" + suffix, ss.B, labels, "dof_labels", "y' = A y + B f (rows: states, columns: DOF forces) " + where, state_labels,
+              "state_labels");
     if (G) {
       const Eigen::MatrixXd Bu = -ss.B * *G;
-      rk::linear::write_matrix(ctx.output(), pre + "Bu" + suffix, Bu, fmt, rk::linear::control_names(ctx.system()),
-                               "y' = A y + B f + Bu du (rows: states, columns: controls) " + where, state_labels);
+      out.write("Bu" + suffix, Bu, rk::linear::control_names(ctx.system()), "control_labels",
+                "y' = A y + B f + Bu du (rows: states, columns: controls) " + where, state_labels, "state_labels");
     }
+    if (auto* h = out.h5()) h->integer_attribute("/", "states", ss.size());
     ctx.output().write_table(states);
   }
 
-  void write_controls(rk::AnalysisContext& ctx) const {
+  void write_controls(rk::AnalysisContext& ctx, MatrixOutput& out) const {
     rk::Table t{p_.text("prefix") + "linear_controls", {"index", "name", "unit", "value"}, {}};
     long k = 0;
     for (const auto& c : ctx.system().controls()) t.add({++k, c.name, c.unit, c.value});
     ctx.output().write_table(t);
+    if (auto* h = out.h5()) h->table("controls", t);
+  }
+
+  // The analysis as attributes of the HDF5 file's root (hdf5 only).
+  void describe(MatrixOutput& out, const rk::System& sys, double time) const {
+    auto* h = out.h5();
+    if (!h) return;
+    h->text_attribute("/", "analysis", "linearize");
+    h->text_attribute("/", "equations", "M q'' + C q' + K q = f (K = dR/dq, C = dR/dq', M = dR/dq''); y' = A y + B f + Bu du");
+    h->text_attribute("/", "jacobians", p_.text("jacobians"));
+    h->text_attribute("/", "along", p_.text("along"));
+    h->real_attribute("/", "time_s", time);
+    h->real_attribute("/", "relative_step", p_.real("relative_step"));
+    h->real_attribute("/", "absolute_step", p_.real("absolute_step"));
+    h->integer_attribute("/", "dofs", sys.size());
+    h->integer_attribute("/", "controls", static_cast<long>(sys.controls().size()));
   }
 
   // K, C, M at t_k = t0 + k T / N about the held state; the long table, the averages, the
@@ -307,18 +365,36 @@ class Linearize final : public rk::Analysis {
     ctx.output().write_table(t);
     ctx.output().write_table(var);
     const std::string where = fmt::format("averaged over {} steps of the period {} s from t = {} s", N, period, t0);
-    rk::linear::write_matrix(ctx.output(), pre + "K_average", avg.K, fmt, labels, "dR/dq " + where);
-    rk::linear::write_matrix(ctx.output(), pre + "C_average", avg.C, fmt, labels, "dR/dq' " + where);
-    rk::linear::write_matrix(ctx.output(), pre + "M_average", avg.M, fmt, labels, "dR/dq'' " + where);
+    MatrixOutput out(ctx, pre, fmt);
+    describe(out, sys, t0);
+    out.write("K_average", avg.K, labels, "dof_labels", "dR/dq " + where);
+    out.write("C_average", avg.C, labels, "dof_labels", "dR/dq' " + where);
+    out.write("M_average", avg.M, labels, "dof_labels", "dR/dq'' " + where);
     if (controlled) {
-      rk::linear::write_matrix(ctx.output(), pre + "Ru_average", G_avg, fmt, controls, "dR/du (rows: DOFs, columns: controls) " + where,
-                               labels);
-      write_controls(ctx);
+      out.write("Ru_average", G_avg, controls, "control_labels", "dR/du (rows: DOFs, columns: controls) " + where, labels, "dof_labels");
+      write_controls(ctx, out);
+    }
+    if (auto* h = out.h5()) {
+      // Every step's matrices: (steps, rows, columns), with the steps' times and azimuths.
+      std::vector<Eigen::MatrixXd> Ks, Cs, Ms;
+      std::vector<double> psi;
+      for (long k = 0; k < N; ++k) {
+        Ks.push_back(J[k].K), Cs.push_back(J[k].C), Ms.push_back(J[k].M);
+        psi.push_back(360.0 * static_cast<double>(k) / static_cast<double>(N));
+      }
+      h->matrices("periodic/K", Ks), h->matrices("periodic/C", Cs), h->matrices("periodic/M", Ms);
+      if (controlled) h->matrices("periodic/Ru", G);
+      h->reals("periodic/time_s", times), h->reals("periodic/psi_deg", psi);
+      h->real_attribute("/", "period_s", period);
+      h->integer_attribute("/", "steps", N);
+      h->text_attribute("/", "base", p_.text("base"));
     }
     rk::Table dofs{pre + "linear_dofs", {"index", "label"}, {}};
     for (int i = 0; i < n; ++i) dofs.add({static_cast<long>(i + 1), labels[i]});
     ctx.output().write_table(dofs);
-    if (p_.flag("state_space")) write_state_space(ctx, avg, controlled ? &G_avg : nullptr, "_average", where);
+    out.labels("dof_labels", labels);
+    if (p_.flag("state_space")) write_state_space(ctx, out, avg, controlled ? &G_avg : nullptr, "_average", where);
+    out.finish();
     ctx.progress(fmt::format("linearize: {} DOFs at {} steps along the period {:.6g} s", n, N, period));
   }
 

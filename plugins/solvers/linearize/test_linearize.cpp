@@ -172,7 +172,7 @@ TEST_CASE("the Jacobian check reports a wrong analytic tangent: entry, both valu
 
 TEST_CASE("linearize rejects an unknown format with one sentence") {
   rk::testing::Session s;
-  REQUIRE_THROWS_WITH(s.run(hardening(1.0, "format = \"hdf5\"")), Catch::Contains("format"));
+  REQUIRE_THROWS_WITH(s.run(hardening(1.0, "format = \"netcdf\"")), Catch::Contains("format") && Catch::Contains("hdf5"));
 }
 
 namespace {

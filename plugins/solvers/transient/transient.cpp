@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 
 #include <fmt/format.h>
 #include <rotorkit/numerics/aero_output.hpp>
@@ -17,6 +18,7 @@
 #include <rotorkit/plot.hpp>
 #include <rotorkit/plugin.hpp>
 #include <rotorkit/rotor.hpp>
+#include <rotorkit/vtk.hpp>
 
 #include "integrator.hpp"
 #include "periodic.hpp"
@@ -153,6 +155,25 @@ double start_time(rk::AnalysisContext& ctx, const std::string& file) {
   return file.empty() ? ctx.state().time : rk_time::read_state_file(ctx.system(), file).state.time;
 }
 
+// ParaView output of a time integration (transient's paraview = true): the deformed structure
+// at every output step, paraview/transient/step_NNNNNN.vtu (point data displacement and rotation,
+// the full DOFs' values), collected by paraview/transient.pvd (timestep: the time in s).
+struct ParaviewSeries {
+  rk::vtk::Structure structure;
+  std::vector<rk::vtk::SeriesEntry> steps;
+  explicit ParaviewSeries(const rk::System& sys) : structure(rk::vtk::structure(sys)) {}
+  void record(rk::AnalysisContext& ctx, const rk::System& sys, const rk::SystemState& s) {
+    rk::vtk::set_motion(structure, sys, sys.expand(s.q));
+    const std::string file = fmt::format("transient/step_{:06}.vtu", steps.size());
+    ctx.output().write_file("paraview/" + file, rk::vtk::vtu(structure.grid));
+    steps.push_back({s.time, file});
+  }
+  void finish(rk::AnalysisContext& ctx) const {
+    ctx.output().write_file("paraview/structure.vtu", rk::vtk::vtu(rk::vtk::structure(ctx.system()).grid));
+    ctx.output().write_file("paraview/transient.pvd", rk::vtk::pvd(steps));
+  }
+};
+
 class Transient final : public rk::Analysis {
  public:
   static rk::ParamList params() {
@@ -167,6 +188,8 @@ class Transient final : public rk::Analysis {
         rk::real("revolutions", "1", "revolutions of the model's rotor subsystem to integrate (at its omega)").non_negative().def(0.0),
         rk::rotor_choice("turns azimuth_step_deg and revolutions into time"),
         rk::integer("output_every", "1", "write every n-th step to the time histories").min(1).def(1L),
+        rk::flag("paraview", "also write the deformed structure at every output step for ParaView: paraview/transient.pvd (docs/paraview.md)")
+            .def(false),
     };
     for (auto& s : rk_time::scheme_params()) p.push_back(s);
     return p;
@@ -207,9 +230,16 @@ class Transient final : public rk::Analysis {
     Integrator integ(sys, scheme_, newton_);
     const auto t0 = std::chrono::steady_clock::now();
     start(integ, ctx, p_, state_file_);
-    hist.record(integ.state());
+    std::optional<ParaviewSeries> paraview;
+    if (p_.flag("paraview")) paraview.emplace(sys);
+    auto record = [&] {
+      hist.record(integ.state());
+      if (paraview) paraview->record(ctx, sys, integ.state());
+    };
+    record();
     const long every = p_.integer("output_every");
     auto finish = [&](bool ok) {
+      if (paraview) paraview->finish(ctx);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       ctx.output().write_table(hist.table(sys, "time_history"));
       ctx.output().write_table(stats_table(integ.stats(), wall));
@@ -224,7 +254,7 @@ class Transient final : public rk::Analysis {
         finish(false);  // what was integrated so far is written before the failure is reported
         throw;
       }
-      if (n % every == 0 || n == steps) hist.record(integ.state());
+      if (n % every == 0 || n == steps) record();
       if (steps >= 10 && n % (steps / 10) == 0)
         ctx.progress(fmt::format("transient: step {}/{}, t = {:.6g} s, {} Newton iterations so far", n, steps, integ.state().time,
                                  integ.stats().newton_iterations));

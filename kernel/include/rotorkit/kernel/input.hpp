@@ -157,6 +157,7 @@ struct ModelInput {
   std::vector<RotorInput> rotors;
   GlobalFrameInput global_frame;
   std::optional<SweepInput> sweep;
+  std::string table_format = "csv";    // [output] format: csv, hdf5 or both (OutputFolder::set_table_format)
   std::vector<ControlInput> controls;  // [[controls]]
   AeroModel aero;                    // [[subsystems.aero]] (node indices and airloads set by the model)
   std::vector<InstanceInput> aero_airloads;  // per supercomponent: its airloads model (type "" when none)

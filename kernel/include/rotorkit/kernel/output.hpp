@@ -10,10 +10,15 @@
 // the next run into NAME starts; a killed replacement's earlier result is restored if NAME is gone.
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "rotorkit/analysis.hpp"
+
+namespace rk::hdf5 {
+class File;
+}
 
 namespace rk {
 
@@ -24,8 +29,12 @@ class OutputFolder final : public OutputSink {
   OutputFolder(const OutputFolder&) = delete;
   OutputFolder& operator=(const OutputFolder&) = delete;
 
+  // Tables go to NAME.csv ("csv", the default), to the group NAME of results.h5 ("hdf5", one
+  // dataset per column: docs/hdf5_layout.md), or both ("both"); the model's [output] format.
   void write_table(const Table& table) override;
+  // Every file is written as NAME.partial and renamed, so none is ever seen half written.
   void write_file(const std::string& name, const std::string& content) override;
+  void set_table_format(const std::string& format);
   // Move the finished folder into place, replacing an older result of the same name atomically.
   void commit();
   // Move the results of a failed run to failed_path() (replacing an older one), not over NAME.
@@ -49,7 +58,10 @@ class OutputFolder final : public OutputSink {
   std::filesystem::path final_, temp_;
   std::vector<std::string> files_;
   bool committed_ = false;
+  bool csv_ = true, hdf5_ = false;
+  std::unique_ptr<hdf5::File> results_;  // results.h5 while tables are written into it
   void move_into(const std::filesystem::path& target);
+  void close_results();
 };
 
 // CSV text of a table (header row, then rows; doubles in shortest round-trip form).
