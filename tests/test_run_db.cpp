@@ -237,6 +237,21 @@ TEST_CASE("--restart continues a transient from the saved final state bit for bi
   CHECK(read(f.path / "whole" / "final_state.csv") == read(f.path / "second" / "final_state.csv"));  // q, q', q'' in hex and the clock
   // The first half ends elsewhere (the comparison can fail).
   CHECK_FALSE(same_bits(d.final_state(2).state.q, a.state.q));
+  // Without a model file the restart runs the saved run's model: run 2's again, from its end (T .. 2T).
+  run(fs::path(), "again", "--restart 2");
+  CHECK(d.run(4).model == fs::absolute(first).string());
+  CHECK(d.final_state(4).state.time == a.state.time);
+  // A periodic analysis restarted from a converged periodic state is periodic in its first period.
+  const std::string periodic = "[[analyses]]\ntype = \"periodic\"\nperiod = 0.30303030303030304\nsteps_per_period = 64\nperiodicity_tolerance = 1e-9\n";
+  std::string base = oscillator(1);
+  base = base.substr(0, base.find("[[analyses]]")) + periodic;
+  const auto per = f.write("periodic.toml", base);
+  run(per, "p1");
+  run(per, "p2", "--restart 5");
+  const auto c1 = rk::testing::read_csv(f.path / "p1" / "periodic_convergence.csv"), c2 = rk::testing::read_csv(f.path / "p2" / "periodic_convergence.csv");
+  CHECK(c1.rows.size() > 3);
+  CHECK(c2.rows.size() == 1);
+  CHECK(c2.number(0, "time") > c1.number(c1.rows.size() - 1, "time"));  // its time goes on from the saved one
   // A model whose DOFs are not the saved ones is refused, naming the run and the DOF.
   const auto other = f.write("other.toml", "[[nodes]]\nname = \"b\"\nkind = \"scalar\"\n[[elements]]\ntype = \"spring\"\nnodes = [\"b\"]\nk = 1.0\n"
                                            "[[analyses]]\ntype = \"static\"\n");

@@ -1,4 +1,6 @@
 // runs list | show ID | diff ID ID: what the run database (rotorkit/kernel/run_db.hpp) recorded.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 
@@ -97,19 +99,27 @@ int diff(RunDb& db, std::int64_t a, std::int64_t b) {
     const std::string k = x.analysis + ": " + x.name;
     if (vb.emplace(k, x.value).second && !va.count(k)) order.push_back(k);
   }
+  // Results that differ by round-off only (relative 1e-9) are counted, not listed.
+  constexpr double round_off = 1e-9;
   std::vector<std::string> lines;
+  std::size_t close = 0;
   for (const auto& k : order) {
     const auto ia_ = va.find(k), ib_ = vb.find(k);
     if (ia_ != va.end() && ib_ != vb.end()) {
       if (ia_->second == ib_->second) continue;
       const double rel = std::abs(ib_->second - ia_->second) / std::max(std::abs(ia_->second), std::abs(ib_->second));
+      if (rel <= round_off) {
+        ++close;
+        continue;
+      }
       lines.push_back(fmt::format("  {}: {} -> {} ({:+.3g} %)\n", k, ia_->second, ib_->second, 100.0 * rel * (ib_->second >= ia_->second ? 1 : -1)));
     } else {
       lines.push_back(fmt::format("  {}: {} -> {}\n", k, ia_ != va.end() ? fmt::format("{}", ia_->second) : "(absent)",
                                   ib_ != vb.end() ? fmt::format("{}", ib_->second) : "(absent)"));
     }
   }
-  print(lines.empty() ? "results: the same\n" : fmt::format("results ({} differ):\n", lines.size()));
+  const std::string also = close ? fmt::format("; {} more differ by less than {:g} relative (round-off)", close, round_off) : std::string();
+  print(lines.empty() ? fmt::format("results: the same{}\n", also) : fmt::format("results ({} differ{}):\n", lines.size(), also));
   for (const auto& l : lines) print(l);
   return 0;
 }
