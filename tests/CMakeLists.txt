@@ -75,12 +75,16 @@ target_compile_definitions(test_run_db PRIVATE ROTORKIT_CLI="$<TARGET_FILE:rotor
 add_dependencies(test_run_db rotorkit_cli ${_all_plugins})
 add_test(NAME run_db.tests COMMAND test_run_db)
 
-# Keep this last: no test records into the user's run database (rotorkit run records every run);
-# each test's runs go to its own database under the build tree.
-get_property(_tests DIRECTORY PROPERTY TESTS)
-foreach(t ${_tests})
-  set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "ROTORKIT_DB=${CMAKE_CURRENT_BINARY_DIR}/run_databases/${t}.sqlite")
-endforeach()
+# No test records into the user's run database (rotorkit run records every run): each test of
+# this folder gets its own database under the build tree, set once the folder's tests are all
+# declared (deferred to the end of this file, wherever tests are added).
+function(rotorkit_tests_own_run_databases)
+  get_property(_tests DIRECTORY PROPERTY TESTS)
+  foreach(t ${_tests})
+    set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "ROTORKIT_DB=${CMAKE_CURRENT_BINARY_DIR}/run_databases/${t}.sqlite")
+  endforeach()
+endfunction()
+cmake_language(DEFER CALL rotorkit_tests_own_run_databases)
 
 # Results for other programs: HDF5 (read back with the HDF5 C API) and ParaView files (parsed back).
 rotorkit_add_test_executable(test_results_files test_results_files.cpp)
