@@ -444,6 +444,26 @@ paraview_phases = 4
   }
 }
 
+TEST_CASE("static with paraview = true writes the structure and its deflection") {
+  rk::testing::Session s;
+  std::string text = cantilever();
+  text = text.substr(0, text.find("[[analyses]]")) + "\n[[analyses]]\ntype = \"static\"\nparaview = true\n";
+  const auto out = s.run(text);
+  const auto d = rk::testing::read_csv(out / "displacements.csv");
+  const std::string x = slurp(out / "paraview/static.vtu");
+  const Vtu v = read_vtu(out / "paraview/static.vtu");
+  CHECK(v.points == 11);
+  CHECK(v.cells == 10);
+  const auto u = xml_array(x, "displacement"), r = xml_array(x, "rotation");
+  REQUIRE(d.rows.size() == 11);
+  for (std::size_t n = 0; n < 11; ++n) {
+    CHECK(u[3 * n + 2] == d.number(n, "uz"));
+    CHECK(r[3 * n + 1] == d.number(n, "ry"));
+  }
+  CHECK(u[3 * 10 + 2] < 0);  // the tip load bends the beam down
+  CHECK(xml_array(slurp(out / "paraview/structure.vtu"), "node").size() == 11);
+}
+
 TEST_CASE("transient with paraview = true writes the deformed structure at every output step in a .pvd series") {
   rk::testing::Session s;
   std::string text = cantilever();

@@ -24,6 +24,7 @@
 #include <rotorkit/numerics/blade_loads.hpp>
 #include <rotorkit/linear_solver.hpp>
 #include <rotorkit/plugin.hpp>
+#include <rotorkit/vtk.hpp>
 #include <spdlog/spdlog.h>
 
 namespace {
@@ -39,12 +40,15 @@ class Static final : public rk::Analysis {
         rk::integer("max_iterations", "1", "Newton iterations allowed per load step").min(1).def(50L),
         rk::real("tolerance", "1", "convergence: |R| <= tol * max(|R0|, model force scale) and |dq| <= tol * max(|q|, smallest DOF length)").positive().def(1e-10),
         rk::flag("plots", "write SVG plots of the rotors' airloads (spanwise loading, disk maps)").def(true),
+        rk::flag("paraview", "also write the structure and its static deflection for ParaView: paraview/structure.vtu, paraview/static.vtu "
+                             "(docs/paraview.md)")
+            .def(false),
     };
   }
 
   Static(const rk::Params& p, const rk::BuildContext&)
       : newton_(p.text("method") == "newton"), steps_(p.integer("load_steps")), max_it_(p.integer("max_iterations")), tol_(p.real("tolerance")),
-        plots_(p.flag("plots")) {
+        plots_(p.flag("plots")), paraview_(p.flag("paraview")) {
     // Newton's settings would be ignored by the one linear solve: set to other than their defaults
     // (which `rotorkit export` writes), they are refused.
     if (!newton_)
@@ -95,6 +99,7 @@ class Static final : public rk::Analysis {
       }
     }
     write_displacements(ctx);
+    if (paraview_) write_paraview(ctx);
     write_reactions(ctx);
     write_loads(ctx, plots_);
   }
@@ -133,6 +138,16 @@ class Static final : public rk::Analysis {
     }
     ctx.output().write_table(six);
     if (!scalar.rows.empty()) ctx.output().write_table(scalar);
+  }
+
+  // The structure, and the same grid with the equilibrium's displacement and rotation (of the full
+  // DOFs, prescribed values included) as point vectors.
+  static void write_paraview(rk::AnalysisContext& ctx) {
+    const rk::System& sys = ctx.system();
+    rk::vtk::Structure st = rk::vtk::structure(sys);
+    ctx.output().write_file("paraview/structure.vtu", rk::vtk::vtu(st.grid));
+    rk::vtk::set_motion(st, sys, sys.expand(ctx.state().q, false));
+    ctx.output().write_file("paraview/static.vtu", rk::vtk::vtu(st.grid));
   }
 
   // reactions.csv: node, dof, reaction at every node DOF whose value is prescribed (fixed, or tied
@@ -181,7 +196,7 @@ class Static final : public rk::Analysis {
   bool newton_;
   long steps_, max_it_;
   double tol_;
-  bool plots_;
+  bool plots_, paraview_;
 };
 
 }  // namespace
