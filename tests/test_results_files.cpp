@@ -464,7 +464,7 @@ TEST_CASE("static with paraview = true writes the structure and its deflection")
   CHECK(xml_array(slurp(out / "paraview/structure.vtu"), "node").size() == 11);
 }
 
-TEST_CASE("transient with paraview = true writes the deformed structure at every output step in a .pvd series") {
+TEST_CASE("transient with paraview = true writes the deformed structure at every output step in a .pvd series; its time history in results.h5") {
   rk::testing::Session s;
   std::string text = cantilever();
   text = text.substr(0, text.find("[[analyses]]")) + R"(
@@ -475,6 +475,9 @@ steps = 4
 output_every = 2
 outputs = ["n10.uz"]
 paraview = true
+
+[output]
+format = "both"
 )";
   const auto out = s.run(text);
   const auto series = read_pvd(out / "paraview/transient.pvd");
@@ -489,6 +492,10 @@ paraview = true
     CHECK(xml_array(slurp(out / "paraview" / series[k].second), "displacement")[3 * 10 + 2] == hist.number(k, "n10.uz"));
   }
   CHECK(hist.number(2, "n10.uz") < 0);  // the tip load moves the tip down
+  // The time history in results.h5 too: the same doubles.
+  Reader r(out / "results.h5");
+  CHECK(r.reals("time_history/time") == std::vector<double>{hist.number(0, "time"), hist.number(1, "time"), hist.number(2, "time")});
+  CHECK(r.reals("time_history/n10.uz") == std::vector<double>{hist.number(0, "n10.uz"), hist.number(1, "n10.uz"), hist.number(2, "n10.uz")});
   CHECK(read_vtu(out / "paraview/structure.vtu").cells == 10);
 }
 
