@@ -527,20 +527,20 @@ paraview = true
 type = "free_wake_forward"
 ct = 0.006
 mu = 0.2
-free_turns = 1.0
-far_turns = 2.0
-steps_per_rev = 12
+free_turns = 0.5
+far_turns = 1.0
+steps_per_rev = 8
 loading = "linear"
 panels = 2
-inboard_free_deg = 30.0
+inboard_free_deg = 45.0
 threads = 2
 paraview = true
 )");
   const auto series = read_pvd(fw / "paraview/free_wake_forward.pvd");
-  REQUIRE(series.size() == 12);  // one per azimuth step of blade 0
+  REQUIRE(series.size() == 8);  // one per azimuth step of blade 0
   const auto fgeo = rk::testing::read_csv(fw / "free_wake_forward_geometry.csv");
-  for (std::size_t i = 0; i < series.size(); i += 5) {
-    CHECK(series[i].first == 30.0 * static_cast<double>(i));
+  for (std::size_t i = 0; i < series.size(); i += 3) {
+    CHECK(series[i].first == 45.0 * static_cast<double>(i));
     const std::string x = slurp(fw / "paraview" / series[i].second);
     const Vtu v = read_vtu(fw / "paraview" / series[i].second);
     const auto filament = xml_array(x, "filament");
@@ -555,6 +555,6 @@ paraview = true
       CHECK(v.xyz[3 * k + 2] == fgeo.number(r, "z"));
       ++k;
     }
-    CHECK(k > 10);
+    CHECK(k == fgeo.rows.size() / 8);  // every marker of the table's azimuth step
   }
 }
