@@ -199,16 +199,23 @@ TEST_CASE("runs diff names the changed parameter and the headline results that d
   auto d = cli("runs diff 1 2 --db " + db);
   INFO(d.output);
   CHECK(d.code == 0);
-  CHECK_THAT(d.output, Catch::Contains("parameters (1 changed):") && Catch::Contains("elements[1].k: 800.0 -> 1250.0"));
+  CHECK_THAT(d.output, Catch::Contains("parameters (1 changed):") && Catch::Contains("elements[1].k (s1.k): 800.0 -> 1250.0"));
   CHECK_THAT(d.output, Catch::Contains("eigen_2: modes[1].freq_hz:"));
   auto same = cli("runs diff 1 3 --db " + db);
   CHECK_THAT(same.output, Catch::Contains("parameters: the same") && Catch::Contains("results: the same"));
   // The differences of two resolved inputs, key by key.
-  const auto diffs = rk::diff_inputs("a = 1\n[[x]]\nb = [1, 2]\n[[x]]\nb = [1]\n", "a = 1\n[[x]]\nb = [1, 3]\n[[x]]\nb = [1]\nc = 'n'\n");
-  REQUIRE(diffs.size() == 2);
+  const auto diffs = rk::diff_inputs("a = 1\n[[x]]\nname = 'p'\nb = [1, 2]\n[[x]]\nb = [1]\n[[y]]\nname = 'rotor'\nomega = 40.0\n",
+                                     "a = 1\n[[x]]\nname = 'p'\nb = [1, 3]\n[[x]]\nb = [1]\nc = 'n'\n[[y]]\nname = 'rotor'\nomega = 42.0\n");
+  REQUIRE(diffs.size() == 3);
   CHECK(diffs[0].key == "x[0].b[1]");
-  CHECK(diffs[1].key == "x[1].c");
-  CHECK(diffs[1].a == "(absent)");
+  CHECK(diffs[0].alias == "p.b[1]");
+  CHECK(diffs[1].key == "y[0].omega");
+  CHECK(diffs[1].alias == "rotor.omega");
+  CHECK(diffs[1].a == "40.0");
+  CHECK(diffs[1].b == "42.0");
+  CHECK(diffs[2].key == "x[1].c");
+  CHECK(diffs[2].alias.empty());
+  CHECK(diffs[2].a == "(absent)");
 }
 
 TEST_CASE("--restart continues a transient from the saved final state bit for bit", "[run_db]") {

@@ -88,7 +88,7 @@ int diff(RunDb& db, std::int64_t a, std::int64_t b) {
   print(fmt::format("run {} vs run {}\n", a, b));
   if (ra.model != rb.model) print(fmt::format("model file: {} vs {}\n", ra.model, rb.model));
   print(changed.empty() ? "parameters: the same\n" : fmt::format("parameters ({} changed):\n", changed.size()));
-  for (const auto& d : changed) print(fmt::format("  {}: {} -> {}\n", d.key, d.a, d.b));
+  for (const auto& d : changed) print(fmt::format("  {}{}: {} -> {}\n", d.key, d.alias.empty() ? "" : " (" + d.alias + ")", d.a, d.b));
   std::map<std::string, double> va, vb;
   std::vector<std::string> order;
   for (const auto& x : db.results(a)) {

@@ -517,25 +517,40 @@ void RunDbRecorder::finished(bool ok, const std::string& error, double total_wal
 
 namespace {
 
-using Flat = std::vector<std::pair<std::string, std::string>>;  // in the document's order (arrays by index)
+// (dotted key, the model's own name for it, value) in the document's order (arrays by index).
+struct FlatEntry {
+  std::string key, alias, value;
+};
+using Flat = std::vector<FlatEntry>;
 
-void flatten(const toml::node& node, const std::string& key, Flat& out) {
+// `alias`: the name of the nearest table with a `name` in an array of tables ("s1" for
+// elements[1] named s1), then the keys below it: what --sweep and [[controls]] call a parameter.
+void flatten(const toml::node& node, const std::string& key, const std::string& alias, Flat& out) {
   if (const auto* t = node.as_table()) {
-    for (const auto& [k, v] : *t) flatten(v, key.empty() ? std::string(k.str()) : key + "." + std::string(k.str()), out);
+    for (const auto& [k, v] : *t) {
+      const std::string name(k.str());
+      flatten(v, key.empty() ? name : key + "." + name, alias.empty() || name == "name" ? std::string() : alias + "." + name, out);
+    }
   } else if (const auto* a = node.as_array()) {
-    if (a->empty()) out.emplace_back(key, "[]");
-    for (std::size_t i = 0; i < a->size(); ++i) flatten(*a->get(i), fmt::format("{}[{}]", key, i), out);
+    if (a->empty()) out.push_back({key, alias, "[]"});
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::node& e = *a->get(i);
+      std::string inner = alias.empty() ? std::string() : fmt::format("{}[{}]", alias, i);
+      if (const auto* t = e.as_table())
+        if (const auto* n = t->get_as<std::string>("name")) inner = n->get();
+      flatten(e, fmt::format("{}[{}]", key, i), inner, out);
+    }
   } else {
     std::ostringstream s;
     node.visit([&](const auto& v) { s << v; });
-    out.emplace_back(key, s.str());
+    out.push_back({key, alias, s.str()});
   }
 }
 
 Flat flat(const std::string& text, const char* which) {
   try {
     Flat out;
-    flatten(toml::parse(text), "", out);
+    flatten(toml::parse(text), "", "", out);
     return out;
   } catch (const toml::parse_error& e) {
     throw Error(fmt::format("the {} resolved input cannot be read as TOML: {}", which, e.description()));
@@ -546,15 +561,17 @@ Flat flat(const std::string& text, const char* which) {
 
 std::vector<InputDifference> diff_inputs(const std::string& a, const std::string& b) {
   const Flat fa = flat(a, "first"), fb = flat(b, "second");
-  const std::map<std::string, std::string> ma(fa.begin(), fa.end()), mb(fb.begin(), fb.end());
+  std::map<std::string, const FlatEntry*> ma, mb;
+  for (const auto& e : fa) ma[e.key] = &e;
+  for (const auto& e : fb) mb[e.key] = &e;
   std::vector<InputDifference> out;
-  for (const auto& [k, v] : fa) {
-    const auto it = mb.find(k);
-    if (it == mb.end()) out.push_back({k, v, "(absent)"});
-    else if (it->second != v) out.push_back({k, v, it->second});
+  for (const auto& e : fa) {
+    const auto it = mb.find(e.key);
+    if (it == mb.end()) out.push_back({e.key, e.alias, e.value, "(absent)"});
+    else if (it->second->value != e.value) out.push_back({e.key, e.alias, e.value, it->second->value});
   }
-  for (const auto& [k, v] : fb)
-    if (!ma.count(k)) out.push_back({k, "(absent)", v});
+  for (const auto& e : fb)
+    if (!ma.count(e.key)) out.push_back({e.key, e.alias, "(absent)", e.value});
   return out;
 }
 

@@ -94,10 +94,11 @@ class RunDbRecorder final : public RunRecorder {
 };
 
 // The keys whose values differ between two resolved inputs (TOML text, `rotorkit export`), as
-// dotted names with array indices ("subsystems[0].omega", "elements[2].k"); a key only one has
-// shows "(absent)" on the other side.
+// dotted names with array indices ("subsystems[0].omega", "elements[2].k") and, below a named
+// table of an array, the model's own name ("rotor.omega", "s1.k": what --sweep takes); a key only
+// one has shows "(absent)" on the other side.
 struct InputDifference {
-  std::string key, a, b;
+  std::string key, alias, a, b;  // alias: "" when no named table holds the key
 };
 std::vector<InputDifference> diff_inputs(const std::string& a, const std::string& b);
 
