@@ -30,7 +30,6 @@
 namespace rk_time {
 
 namespace {
-constexpr double gamma1 = 0.5;  // trapezoidal rule for first-order states
 double inf_norm(const Eigen::VectorXd& v) { return v.size() ? v.lpNorm<Eigen::Infinity>() : 0.0; }
 }  // namespace
 
@@ -91,7 +90,10 @@ Scheme scheme_from(const rk::Params& p) {
     }
     s.gamma = 0.5 - s.alpha_m + s.alpha_f;
     s.beta = 0.25 * (1.0 - s.alpha_m + s.alpha_f) * (1.0 - s.alpha_m + s.alpha_f);
+    const double rho_inf = s.name == "hht" && given("alpha") ? (1.0 - s.alpha_f) / (1.0 + s.alpha_f) : rho;
+    s.gamma1 = 1.0 / (1.0 + rho_inf);
   }
+  s.alpha_m1 = 0.5 + s.alpha_f - s.gamma1;
   return s;
 }
 
@@ -185,7 +187,7 @@ void Integrator::mid_state(const Eigen::VectorXd& q1, double h) {
       trial_.qd[j] = (q1[j] - x_.q[j]) / h;
       trial_.qdd[j] = 0.0;
     } else if (first_order_[j]) {
-      trial_.qd[j] = (q1[j] - x_.q[j] - h * (1.0 - gamma1) * x_.qd[j]) / (gamma1 * h);
+      trial_.qd[j] = (q1[j] - x_.q[j] - h * (1.0 - sc_.gamma1) * x_.qd[j]) / (sc_.gamma1 * h);
       trial_.qdd[j] = (trial_.qd[j] - x_.qd[j]) / h;
     } else {
       trial_.qdd[j] = (q1[j] - x_.q[j] - h * x_.qd[j] - h * h * (0.5 - b) * x_.qdd[j]) / (b * h * h);
@@ -194,6 +196,8 @@ void Integrator::mid_state(const Eigen::VectorXd& q1, double h) {
   }
   mid_.q = (1.0 - af) * trial_.q + af * x_.q;
   mid_.qd = (1.0 - af) * trial_.qd + af * x_.qd;
+  for (int j = 0; j < n; ++j)
+    if (first_order_[j] && !algebraic_[j]) mid_.qd[j] = (1.0 - sc_.alpha_m1) * trial_.qd[j] + sc_.alpha_m1 * x_.qd[j];
   mid_.qdd = (1.0 - am) * trial_.qdd + am * x_.qdd;
   mid_.time = (1.0 - af) * trial_.time + af * x_.time;
   mid_.load_scale = x_.load_scale;
@@ -218,8 +222,8 @@ void Integrator::build_matrix(const rk::SystemJacobians& J, double h) {
     if (algebraic_[j]) {
       cv_[j] = (1.0 - af) / h, ca_[j] = 0.0;
     } else if (first_order_[j]) {
-      cv_[j] = (1.0 - af) / (gamma1 * h);
-      ca_[j] = (1.0 - am) / (gamma1 * h * h);
+      cv_[j] = (1.0 - sc_.alpha_m1) / (sc_.gamma1 * h);
+      ca_[j] = (1.0 - am) / (sc_.gamma1 * h * h);
     } else {
       cv_[j] = (1.0 - af) * g / (b * h);
       ca_[j] = (1.0 - am) / (b * h * h);

@@ -16,6 +16,13 @@ namespace rk_time {
 // is Newmark.
 struct Scheme {
   double alpha_m = 0.0, alpha_f = 0.0, beta = 0.25, gamma = 0.5;
+  // First-order DOFs (no mass: aerodynamic and inflow states, massless damped nodes):
+  // q1 = q0 + h ((1 - gamma1) q'0 + gamma1 q'1), their rate taken at (1 - alpha_m1) q'1 + alpha_m1 q'0
+  // (the first-order generalized-alpha of Jansen, Whiting & Hulbert 2000). gamma1 = 1/(1 + rho_inf)
+  // damps their rate's mode at infinity to -rho_inf (the trapezoidal rule's -1 never decays: a
+  // massless node held by a joint's multipliers would carry a spurious rate forever);
+  // alpha_m1 = 1/2 + alpha_f - gamma1 keeps second order. rho_inf = 1 (and newmark): the trapezoidal rule.
+  double gamma1 = 0.5, alpha_m1 = 0.0;
   std::string name;
 };
 

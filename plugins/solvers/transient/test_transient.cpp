@@ -547,10 +547,29 @@ TEST_CASE("the examples transient_pendulum and transient_forced_oscillator run a
   }
 }
 
-TEST_CASE("first-order DOF (spring and damper, no mass): trapezoidal rule q_n = ((1 - z/2)/(1 + z/2))^n, z = k h / c") {
+// First-order DOFs follow the first-order generalized-alpha (Jansen, Whiting & Hulbert 2000):
+// q1 = q0 + h ((1 - g1) v0 + g1 v1) with the residual c v_m + k q_m = 0 at
+// v_m = (1 - am1) v1 + am1 v0, q_m = (1 - af) q1 + af q0; g1 = 1/(1 + rho_inf), am1 = 1/2 + af - g1
+// (newmark: g1 = 1/2, am1 = af = 0, the trapezoidal rule q_n = ((1 - z/2)/(1 + z/2))^n, z = k h / c).
+// Eliminating v1 gives the one-step map of (q, v), written out here from those relations.
+TEST_CASE("first-order DOF (spring and damper, no mass): the first-order generalized-alpha recurrence, trapezoidal at rho_inf = 1") {
   rk::testing::Session s;
   const double c = 2.0, k = 5.0, h = 0.05, z = k * h / c;
-  for (std::string method : {"method = \"newmark\"", "method = \"hht\"\nrho_infinity = 0.6"}) {
+  struct Case {
+    std::string text;
+    double af, g1;
+  };
+  const double rho = 0.6;
+  const std::vector<Case> cases = {{"method = \"newmark\"", 0.0, 0.5},
+                                   {"method = \"hht\"\nrho_infinity = 0.6", (1 - rho) / (1 + rho), 1 / (1 + rho)},
+                                   {"method = \"generalized_alpha\"\nrho_infinity = 0.6", rho / (1 + rho), 1 / (1 + rho)}};
+  for (const Case& cs : cases) {
+    const double am1 = 0.5 + cs.af - cs.g1, a = c * (1 - am1) / (cs.g1 * h), den = a + k * (1 - cs.af);
+    Eigen::Matrix2d A;
+    A(0, 0) = (a - k * cs.af) / den;
+    A(0, 1) = (c * (1 - am1) * (1 - cs.g1) / cs.g1 - c * am1) / den;
+    A(1, 0) = (A(0, 0) - 1) / (cs.g1 * h);
+    A(1, 1) = (A(0, 1) - h * (1 - cs.g1)) / (cs.g1 * h);
     auto out = s.run(R"(
 [[nodes]]
 name = "a"
@@ -570,16 +589,32 @@ steps = 60
 set_dofs = ["a.q"]
 set_q = [1.0]
 plots = false
-)" + method);
+)" + cs.text);
     auto csv = read_csv(out / "time_history.csv");
-    double worst = 0, worst_exact = 0;
+    Eigen::Vector2d x(1.0, -k / c);  // the consistent start: c q' + k q = 0
+    double worst = 0, worst_exact = 0, worst_trapezoid = 0;
     for (std::size_t i = 0; i < csv.rows.size(); ++i) {
-      worst = std::max(worst, std::abs(csv.number(i, "a.q") - std::pow((1 - z / 2) / (1 + z / 2), static_cast<double>(i))));
-      worst_exact = std::max(worst_exact, std::abs(csv.number(i, "a.q") - std::exp(-k / c * csv.number(i, "time"))));
+      const double q = csv.number(i, "a.q");
+      worst = std::max(worst, std::abs(q - x[0]));
+      worst_exact = std::max(worst_exact, std::abs(q - std::exp(-k / c * csv.number(i, "time"))));
+      worst_trapezoid = std::max(worst_trapezoid, std::abs(q - std::pow((1 - z / 2) / (1 + z / 2), static_cast<double>(i))));
+      x = A * x;
     }
-    INFO(method << ": vs trapezoidal recurrence " << worst << ", vs exp(-k t / c) " << worst_exact);
-    CHECK(worst < 1e-12);          // the scheme exactly (round-off)
-    CHECK(worst_exact < 2e-3);     // second-order error z^3/12 per step accumulated: ~ 1.3e-3 at most
+    INFO(cs.text << ": vs the recurrence " << worst << ", vs exp(-k t / c) " << worst_exact << ", vs the trapezoidal rule " << worst_trapezoid);
+    CHECK(worst < 1e-12);       // the scheme exactly (round-off)
+    CHECK(worst_exact < 2e-3);  // second order: z^3/12 per step accumulated, ~1.3e-3 at most
+    if (cs.g1 == 0.5) CHECK(worst_trapezoid < 1e-12);
+    // Numerical damping of a stiff first-order mode: the step map's spectral radius as k h / c
+    // grows without bound is rho_inf (1 for the trapezoidal rule, whose rate mode never decays).
+    const double c_stiff = c * 1e-9, a_s = c_stiff * (1 - am1) / (cs.g1 * h), den_s = a_s + k * (1 - cs.af);
+    Eigen::Matrix2d S;
+    S(0, 0) = (a_s - k * cs.af) / den_s;
+    S(0, 1) = (c_stiff * (1 - am1) * (1 - cs.g1) / cs.g1 - c_stiff * am1) / den_s;
+    S(1, 0) = (S(0, 0) - 1) / (cs.g1 * h);
+    S(1, 1) = (S(0, 1) - h * (1 - cs.g1)) / (cs.g1 * h);
+    const double radius = S.eigenvalues().cwiseAbs().maxCoeff();
+    INFO("spectral radius at k h / c = " << k * h / c_stiff << ": " << radius);
+    CHECK(radius == Approx(cs.g1 == 0.5 ? 1.0 : rho).margin(1e-6));
   }
 }
 
