@@ -487,3 +487,36 @@ TEST_CASE("a replicated blade's keyword parameters are never renamed, even when 
     CHECK(b.number(m, "omega_rad_per_s") == Approx(a.number(m, "omega_rad_per_s")).margin(1e-12));
   }
 }
+
+TEST_CASE("two rotors written alike need no instance names: a default name another group took gets the group's name in front") {
+  Session s;
+  auto rotor_of = [](const std::string& name, double x) {
+    return fmt::format(R"(
+[[subsystems]]
+name = "{}"
+kind = "rotor"
+omega = 20.0
+hub_position = [{}, 0.0, 0.0]
+[[subsystems.nodes]]
+name = "{}_hub"
+[[subsystems.constraints]]
+type = "fix"
+node = "{}_hub"
+[[subsystems.elements]]
+type = "rigid_body_mass"
+node = "{}_hub"
+mass = 1.0
+)",
+                       name, x, name, name, name);
+  };
+  const auto input = rk::read_model_text(rotor_of("front", 0.0) + rotor_of("rear", 5.0), "tandem.toml", ".", s.registry, s.loader);
+  std::set<std::string> elements, constraints;
+  for (const auto* e : input.all_elements()) elements.insert(e->name);
+  for (const auto* c : input.all_constraints()) constraints.insert(c->name);
+  CHECK(elements == std::set<std::string>{"rigid_body_mass_1", "rear_rigid_body_mass_1"});
+  CHECK(constraints == std::set<std::string>{"fix_1", "rear_fix_1"});
+  // A name the user gave is still checked: two given names that clash are an error.
+  CHECK_THROWS_WITH(rk::read_model_text(rotor_of("front", 0.0) + "name = \"m\"\n" + rotor_of("rear", 5.0) + "name = \"m\"\n", "tandem.toml", ".",
+                                        s.registry, s.loader),
+                    Catch::Contains("element name 'm' is already used at tandem.toml:"));
+}

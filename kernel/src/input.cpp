@@ -380,6 +380,16 @@ class Reader {
     }
   }
 
+  // A default name ("joint_1") another group already gave one of its instances is prefixed with
+  // this group's name ("tail_rotor_joint_1"): two rotors written alike need no names to be told apart.
+  void distinct_default_name(InstanceInput& in, const std::string& group) {
+    if (!default_names_[in.interface].insert(in.name).second) {
+      in.name = group + "_" + in.name;
+      default_names_[in.interface].insert(in.name);
+    }
+  }
+  std::map<std::string, std::set<std::string>> default_names_;  // by interface
+
   GroupInput read_group(const toml::table& t, const std::string& level, const std::string& name, const std::string& kind,
                         const std::string& path, const std::vector<std::string>& keys) {
     GroupInput g;
@@ -390,11 +400,13 @@ class Reader {
       for_each_table(*e.node(), "elements", [&](const toml::table& et, int i) {
         g.elements.push_back(read_instance(et, "element", i, "elements"));
         g.elements.back().group = path;
+        if (!et.contains("name")) distinct_default_name(g.elements.back(), g.name);
       });
     if (auto c = t["constraints"])
       for_each_table(*c.node(), "constraints", [&](const toml::table& ct, int i) {
         g.constraints.push_back(read_instance(ct, "constraint", i, "constraints"));
         g.constraints.back().group = path;
+        if (!ct.contains("name")) distinct_default_name(g.constraints.back(), g.name);
       });
     std::string child_key = level == "vehicle" ? "subsystems" : level == "subsystem" ? "primitives" : "";
     if (!child_key.empty())
