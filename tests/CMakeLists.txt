@@ -107,3 +107,10 @@ if(_rotorkit_no_meshio EQUAL 0)
 else()
   message(STATUS "/usr/bin/python3 has no meshio (Debian python3-meshio): results_files.meshio left out")
 endif()
+
+# Free-flight trim of a helicopter with its rotors (examples/simple_helicopter) against the
+# textbook trim equations.
+rotorkit_add_test_executable(test_free_flight test_free_flight.cpp)
+target_compile_definitions(test_free_flight PRIVATE ROTORKIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(test_free_flight ${_all_plugins})
+add_test(NAME free_flight.trim COMMAND test_free_flight)
