@@ -719,6 +719,14 @@ plots = false
   CHECK(start2.number(0, "pitch") == first.at("control pitch"));
   CHECK(start2.number(0, "thrust") == first.at("control thrust"));
   CHECK(std::abs(controls(swept / "point_002").at("control pitch") + std::atan(0.5 * rho * 1600.0 * f / W)) <= 1e-6 * std::atan(0.5 * rho * 1600.0 * f / W));
+  // The sweep's summary: a row per point with the points' trim quantities, and the controls'
+  // plot against the swept parameter.
+  const auto summary = rk::testing::read_csv(swept / "sweep_trim.csv");
+  REQUIRE(summary.rows.size() == 2);
+  CHECK(summary.number(0, "param") == -20.0);
+  CHECK(summary.number(0, "control pitch") == first.at("control pitch"));
+  CHECK(summary.number(1, "control thrust") == controls(swept / "point_002").at("control thrust"));
+  CHECK(std::filesystem::exists(swept / "sweep_trim_controls.svg"));
   // A target no control moves (the lift cannot change the drag reaction at zero attitude), and a
   // control that moves no target: each named.
   std::string unmoved = model(20.0, 0.0);

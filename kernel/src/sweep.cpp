@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <set>
 
@@ -60,6 +61,13 @@ std::size_t column(const Table& t, const std::string& name) {
 void SweepCollector::add(double value, const PrefixSink& point, const AssembledModel& model) {
   for (const auto& r : model.rotors())
     if (r.name == sweep_.per_rev_rotor) blade_count_ = r.blade_count;
+  if (const Table* trim = point.table("trim")) {
+    TrimPoint tp{value, {}};
+    const auto cq = column(*trim, "quantity"), cv = column(*trim, "value");
+    for (const auto& row : trim->rows) tp.values.emplace_back(text(row[cq]), number(row[cv]));
+    trims_.push_back(std::move(tp));
+    for (const auto& c : model.controls()) control_units_["control " + c.name] = c.unit;
+  }
   const Table* modes = point.table("modes");
   if (!modes) return;
   const Table* shapes = point.table("mode_shapes");
@@ -107,7 +115,54 @@ void SweepCollector::add(double value, const PrefixSink& point, const AssembledM
   }
 }
 
+// sweep_trim.csv: one row per point, a column per trim quantity (the points' trim.csv), and the
+// trimmed controls and each rotor's power against the swept parameter.
+void SweepCollector::write_trims(OutputSink& out) const {
+  if (trims_.empty()) return;
+  std::vector<std::string> names;
+  for (const auto& tp : trims_)
+    for (const auto& [name, v] : tp.values)
+      if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+  Table t{"sweep_trim", {"param"}, {}};
+  t.columns.insert(t.columns.end(), names.begin(), names.end());
+  std::map<std::string, PlotSeries> controls, power;
+  for (const auto& tp : trims_) {
+    std::vector<Table::Cell> row{tp.param};
+    for (const auto& name : names) {
+      const auto it = std::find_if(tp.values.begin(), tp.values.end(), [&](const auto& nv) { return nv.first == name; });
+      const double v = it == tp.values.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
+      row.push_back(v);
+      if (it == tp.values.end()) continue;
+      if (name.rfind("control ", 0) == 0) {
+        const auto u = control_units_.find(name);
+        const bool angle = u != control_units_.end() && u->second == "rad";
+        PlotSeries& s = controls[name];
+        s.name = name.substr(8) + (angle ? " (deg)" : u != control_units_.end() && !u->second.empty() ? " (" + u->second + ")" : "");
+        s.x.push_back(tp.param), s.y.push_back(angle ? v * 180 / std::numbers::pi : v);
+      } else if (name.size() > 6 && name.compare(name.size() - 6, 6, " power") == 0) {
+        PlotSeries& s = power[name];
+        s.name = name;
+        s.x.push_back(tp.param), s.y.push_back(v / 1e3);
+      }
+    }
+    t.add(row);
+  }
+  out.write_table(t);
+  auto plot = [&](const std::map<std::string, PlotSeries>& series, const std::string& title, const std::string& ylabel) {
+    Plot p{title, sweep_.parameter, ylabel, {}};
+    for (const auto& [name, s] : series) {
+      PlotSeries c = s;
+      c.markers = true;
+      p.series.push_back(c);
+    }
+    return p.svg();
+  };
+  if (!controls.empty()) out.write_file("sweep_trim_controls.svg", plot(controls, "Trimmed controls", "control (deg for angles)"));
+  if (!power.empty()) out.write_file("sweep_trim_power.svg", plot(power, "Power", "power (kW)"));
+}
+
 void SweepCollector::write(OutputSink& out) const {
+  write_trims(out);
   Table t{"sweep_modes", {"param", "mode", "label", "sigma_per_s", "omega_rad_per_s", "freq_hz", "damping_ratio"}, {}};
   std::vector<Mode> sorted = modes_;
   std::stable_sort(sorted.begin(), sorted.end(), [](const Mode& a, const Mode& b) { return a.param < b.param || (a.param == b.param && a.track < b.track); });

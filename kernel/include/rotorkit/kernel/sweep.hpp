@@ -44,11 +44,20 @@ class SweepCollector {
     double sigma = 0.0, omega = 0.0, freq = 0.0, zeta = 0.0;
   };
   const std::vector<Mode>& modes() const { return modes_; }
+  // A trim's results at one point: its trim.csv quantities ("control collective", "main power", ...).
+  struct TrimPoint {
+    double param = 0.0;
+    std::vector<std::pair<std::string, double>> values;
+  };
+  const std::vector<TrimPoint>& trims() const { return trims_; }
 
  private:
   using Shape = std::map<std::string, std::complex<double>>;
   SweepInput sweep_;
   std::vector<Mode> modes_;
+  std::vector<TrimPoint> trims_;
+  std::map<std::string, std::string> control_units_;  // "control collective" -> "rad"
+  void write_trims(OutputSink& out) const;
   std::map<int, Shape> last_shape_;  // per track, its shape at the last point it appeared
   int tracks_ = 0;
   int blade_count_ = 0;
