@@ -272,6 +272,12 @@ TEST_CASE("free-flight trim of a helicopter with main and tail rotors against th
     const std::string speed = "velocity = [-30.0, 0.0, 0.0]";
     REQUIRE(model.find(speed) != std::string::npos);
     model.replace(model.find(speed), speed.size(), fmt::format("velocity = [{}, 0.0, 0.0]", -V));
+    // 10 deg azimuth steps instead of the example's 5 (half the cost; CI runs this under the
+    // sanitizers too): the main rotor's flapping keeps its accuracy at second order, and the
+    // massless tail rotor's period means stay exact for its loads' harmonics below 36/rev.
+    const std::string step = "azimuth_step_deg = 5.0";
+    REQUIRE(model.find(step) != std::string::npos);
+    model.replace(model.find(step), step.size(), "azimuth_step_deg = 10.0");
     const auto out = s.run(model, fmt::format("helicopter_{}", V));
     const auto t = rk::testing::read_csv(out / "trim.csv");
     std::map<std::string, double> c;
@@ -293,9 +299,9 @@ TEST_CASE("free-flight trim of a helicopter with main and tail rotors against th
                      L.main.force.x(), L.main.force.y(), L.main.force.z(), L.main.moment.x(), L.main.moment.y(), L.main.torque, L.main.beta[0],
                      L.main.beta[1], L.main.beta[2], L.tail.force.x(), L.tail.force.y(), L.tail.force.z(), L.tail.moment.x(), L.tail.moment.y(),
                      L.tail.torque));
-    // Within 1 % of each value (measured: 0.01-0.34 %; the model's sections are exact, with the
+    // Within 1 % of each value (measured: 0.02-0.64 %; the model's sections are exact, with the
     // inflow angle itself rather than its small-angle form, and its flapping has every harmonic),
-    // except the lateral cyclic: 0.03 deg (measured 0.007-0.028 deg, 1.3-3.7 % of its 0.5-0.7 deg).
+    // except the lateral cyclic: 0.03 deg (measured 0.004-0.022 deg, 0.8-3.0 % of its 0.5-0.7 deg).
     // At e = 0 it only balances the small lateral flapping that coning and the lateral force leave,
     // where second-order section effects are a few hundredths of a degree.
     for (int i = 0; i < 6; ++i) {
