@@ -18,6 +18,8 @@
 #include <fmt/format.h>
 #include <rotorkit/kernel/testing.hpp>
 
+#include "flap_theory.hpp"
+
 namespace {
 
 constexpr double pi = std::numbers::pi;
@@ -43,26 +45,6 @@ struct RotorMean {
   double lambda_i = 0.0;
 };
 
-// Gauss-Legendre nodes and weights on [-1, 1] (Newton on P_n).
-void gauss_legendre(int n, std::vector<double>& x, std::vector<double>& w) {
-  x.resize(static_cast<std::size_t>(n)), w.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) {
-    double z = std::cos(pi * (i + 0.75) / (n + 0.5)), dp = 0.0;
-    for (int it = 0; it < 100; ++it) {
-      double p0 = 1.0, p1 = z;
-      for (int k = 2; k <= n; ++k) {
-        const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-        p0 = p1, p1 = p2;
-      }
-      dp = n * (z * p1 - p0) / (z * z - 1);
-      const double dz = p1 / dp;
-      z -= dz;
-      if (std::abs(dz) < 1e-15) break;
-    }
-    x[static_cast<std::size_t>(i)] = z, w[static_cast<std::size_t>(i)] = 2 / ((1 - z * z) * dp * dp);
-  }
-}
-
 // The rotor's mean loads in air velocity W (relative to the hub, shaft axes: x over the tail at
 // psi = 0, z the shaft, rotation counter-clockwise about z) with induced velocity v_i (down
 // through the disk), at controls theta0, theta1c, theta1s, gravity g_s (shaft axes) on the
@@ -79,11 +61,10 @@ struct StripRotor {
   static constexpr int N = 72; // azimuth points: exact for the integrands' low harmonics
 
   explicit StripRotor(RotorSpec spec) : s(spec) {
-    std::vector<double> x, w;
-    gauss_legendre(24, x, w);
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      rx.push_back(s.r0 + (1 - s.r0) * (x[i] + 1) / 2);
-      rw.push_back((1 - s.r0) / 2 * w[i]);
+    const rk::flap_theory::GaussRule g = rk::flap_theory::gauss_legendre(24);
+    for (Eigen::Index i = 0; i < g.x.size(); ++i) {
+      rx.push_back(s.r0 + (1 - s.r0) * (g.x[i] + 1) / 2);
+      rw.push_back((1 - s.r0) / 2 * g.w[i]);
     }
   }
 
