@@ -248,13 +248,19 @@ TEST_CASE("--restart continues a transient from the saved final state bit for bi
   run(fs::path(), "again", "--restart 2");
   CHECK(d.run(4).model == fs::absolute(first).string());
   CHECK(d.final_state(4).state.time == a.state.time);
+  {  // a model file changed since the run read it is said (and run as it is now)
+    std::ofstream(first, std::ios::app) << "# edited\n";
+    auto r = cli(fmt::format("run --restart 2 -o {} --db {}", (f.path / "edited").string(), db));
+    CHECK(r.code == 0);
+    CHECK_THAT(r.output, Catch::Contains(first.string() + " has changed since run 2 read it"));
+  }
   // A periodic analysis restarted from a converged periodic state is periodic in its first period.
   const std::string periodic = "[[analyses]]\ntype = \"periodic\"\nperiod = 0.30303030303030304\nsteps_per_period = 64\nperiodicity_tolerance = 1e-9\n";
   std::string base = oscillator(1);
   base = base.substr(0, base.find("[[analyses]]")) + periodic;
   const auto per = f.write("periodic.toml", base);
   run(per, "p1");
-  run(per, "p2", "--restart 5");
+  run(per, "p2", "--restart 6");
   const auto c1 = rk::testing::read_csv(f.path / "p1" / "periodic_convergence.csv"), c2 = rk::testing::read_csv(f.path / "p2" / "periodic_convergence.csv");
   CHECK(c1.rows.size() > 3);
   CHECK(c2.rows.size() == 1);

@@ -1,6 +1,7 @@
 // run, check, export: the commands that read a model file.
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -51,7 +52,16 @@ int run(const std::vector<std::string>& args, const Options& o) {
   if (!a.restart.empty()) {
     restart_id = parse_run_id(a.restart, usage);
     restart = db->final_state(*restart_id);
-    if (a.model.empty()) a.model = db->run(*restart_id).model;
+    if (a.model.empty()) {
+      // The saved run's model file, said when it is no longer the input that run read.
+      const auto saved = db->run(*restart_id);
+      a.model = saved.model;
+      std::ifstream in(a.model, std::ios::binary);
+      const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (in && fnv1a64_hex(bytes) != saved.input_hash)
+        spdlog::warn("{} has changed since run {} read it (fnv1a64 {} then, {} now): the restart runs it as it is now", a.model, *restart_id,
+                     saved.input_hash, fnv1a64_hex(bytes));
+    }
   }
   Registry registry;
   PluginLoader loader(registry);
