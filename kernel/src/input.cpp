@@ -107,6 +107,9 @@ class Reader {
       : file_(std::move(file)), folder_(std::move(folder)), registry_(registry), loader_(loader) {}
 
   ModelInput read(const std::string& text, const ParameterOverride* override_value) {
+    return read(text, override_value ? std::vector<ParameterOverride>{*override_value} : std::vector<ParameterOverride>{});
+  }
+  ModelInput read(const std::string& text, const std::vector<ParameterOverride>& overrides) {
     toml::table root;
     try {
       root = toml::parse(text, file_);
@@ -118,7 +121,7 @@ class Reader {
     m.input_hash = fnv1a64_hex(text);
     check_keys(root, {"title", "plugins", "global_frame", "nodes", "elements", "constraints", "subsystems", "analyses", "sweep", "controls", "output"}, "the model");
     if (auto sw = root["sweep"]) m.sweep = read_sweep(*sw.node());
-    if (override_value) apply(root, *override_value, m.sweep ? m.sweep->where : SourceLocation{file_});
+    for (const auto& o : overrides) apply(root, o, m.sweep ? m.sweep->where : SourceLocation{file_});
     if (auto g = root["global_frame"]) {  // after the sweep's value is set: it may be the flight speed
       const auto* t = g.as_table();
       if (!t) fail(*g.node(), "'global_frame' must be a table ([global_frame])");
@@ -660,6 +663,14 @@ ModelInput read_model_text(const std::string& text, const std::string& source_na
                            PluginLoader& loader, const ParameterOverride* override_value) {
   Reader reader(source_name, folder, registry, loader);
   ModelInput m = reader.read(text, override_value);
+  m.file = source_name;
+  return m;
+}
+
+ModelInput read_model_text(const std::string& text, const std::string& source_name, const fs::path& folder, Registry& registry,
+                           PluginLoader& loader, const std::vector<ParameterOverride>& overrides) {
+  Reader reader(source_name, folder, registry, loader);
+  ModelInput m = reader.read(text, overrides);
   m.file = source_name;
   return m;
 }

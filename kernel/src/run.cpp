@@ -1,9 +1,12 @@
 #include "rotorkit/kernel/run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <optional>
+#include <sstream>
 #include <variant>
 
 #include <fmt/format.h>
@@ -125,6 +128,43 @@ class RecordingSink final : public OutputSink {
  private:
   OutputSink& to_;
 };
+
+// Every table and file to the output folder (when there is one) and to the caller's sink (when
+// given); the names of what was written, for run.json when there is no folder.
+class TeeSink final : public OutputSink {
+ public:
+  TeeSink(OutputFolder* folder, OutputSink* also) : folder_(folder), also_(also) {}
+  void write_table(const Table& table) override {
+    if (folder_) folder_->write_table(table);
+    if (also_) also_->write_table(table);
+    names_.push_back(table.name);
+  }
+  void write_file(const std::string& name, const std::string& content) override {
+    if (folder_) folder_->write_file(name, content);
+    if (also_) also_->write_file(name, content);
+    names_.push_back(name);
+  }
+  const std::vector<std::string>& files() const { return folder_ ? folder_->files() : names_; }
+
+ private:
+  OutputFolder* folder_;
+  OutputSink* also_;
+  std::vector<std::string> names_;
+};
+
+// Keeps only the analyses named (in the model's order); an unknown name is an input error.
+void select_analyses(ModelInput& input, const std::vector<std::string>& names) {
+  if (names.empty()) return;
+  std::vector<std::string> have;
+  for (const auto& a : input.analyses) have.push_back(a.name);
+  for (const auto& n : names)
+    if (std::find(have.begin(), have.end(), n) == have.end())
+      throw Error(fmt::format("{}: the model has no analysis named '{}' (it has: {})", input.file.string(), n, fmt::join(have, ", ")));
+  std::vector<InstanceInput> kept;
+  for (auto& a : input.analyses)
+    if (std::find(names.begin(), names.end(), a.name) != names.end()) kept.push_back(std::move(a));
+  input.analyses = std::move(kept);
+}
 
 bool ends_with(const std::string& s, const std::string& tail) { return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0; }
 
@@ -355,10 +395,32 @@ SweepInput parse_sweep_option(const std::string& text) {
   return s;
 }
 
+ModelSource ModelSource::from_file(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot open the model file (does it exist and is it readable?)", file.string()));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return {file, ss.str(), file.parent_path().empty() ? fs::path(".") : file.parent_path(), {}};
+}
+
+ModelInput read_model(const ModelSource& source, Registry& registry, PluginLoader& loader, const ParameterOverride* extra) {
+  std::vector<ParameterOverride> overrides = source.overrides;
+  if (extra) overrides.push_back(*extra);
+  ModelInput m = read_model_text(source.text, source.file.string(), source.folder, registry, loader, overrides);
+  m.file = source.file;
+  return m;
+}
+
 fs::path run_model(const fs::path& model_file, const RunOptions& options, Registry& registry, PluginLoader& loader) {
+  return run_model(ModelSource::from_file(model_file), options, registry, loader);
+}
+
+fs::path run_model(const ModelSource& source, const RunOptions& options, Registry& registry, PluginLoader& loader) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  ModelInput input = read_model(model_file, registry, loader);
+  const fs::path& model_file = source.file;
+  ModelInput input = read_model(source, registry, loader);
+  select_analyses(input, options.analyses);
   if (!options.sweep.empty()) {
     input.sweep = parse_sweep_option(options.sweep);
     for (const auto& r : input.rotors)
@@ -366,8 +428,12 @@ fs::path run_model(const fs::path& model_file, const RunOptions& options, Regist
   }
   AssembledModel model(input, registry);
   fs::path out_path = options.output.empty() ? fs::path(model_file.stem().string() + "_out") : options.output;
-  OutputFolder out(out_path);
-  out.set_table_format(input.table_format);  // [output] format: CSV files, results.h5 or both
+  std::optional<OutputFolder> folder;
+  if (options.write_folder) {
+    folder.emplace(out_path);
+    folder->set_table_format(input.table_format);  // [output] format: CSV files, results.h5 or both
+  }
+  TeeSink out(folder ? &*folder : nullptr, options.also);
   const std::vector<RunStart::Plugin> plugins = plugins_used(input, registry);
   std::optional<PipelineEnd> restart;
   if (options.restart) restart = restart_end(*options.restart, model);
@@ -413,8 +479,9 @@ fs::path run_model(const fs::path& model_file, const RunOptions& options, Regist
     j += fmt::format("],\n  \"total_wall_s\": {:.6f}\n}}\n", std::chrono::duration<double>(clock::now() - t0).count());
     j.insert(j.size() - 3, fmt::format(",\n  \"status\": {}{}", json_string(status), error.empty() ? "" : ",\n  \"error\": " + json_string(error)));
     out.write_file("run.json", j);
-    if (ok) out.commit();
-    else out.commit_failed();
+    if (!folder) return;
+    if (ok) folder->commit();
+    else folder->commit_failed();
   };
   try {
     if (!input.sweep) {
@@ -428,7 +495,8 @@ fs::path run_model(const fs::path& model_file, const RunOptions& options, Regist
       for (std::size_t i = 0; i < sweep.values.size(); ++i) {
         const ParameterOverride o{sweep.parameter, sweep.values[i]};
         if (options.progress) options.progress(fmt::format("sweep: point {}/{}: {} = {}", i + 1, sweep.values.size(), sweep.parameter, o.value));
-        ModelInput point = read_model(model_file, registry, loader, &o);
+        ModelInput point = read_model(source, registry, loader, &o);
+        select_analyses(point, options.analyses);
         AssembledModel point_model(point, registry);
         PrefixSink sink(out, fmt::format("point_{:03}/", i + 1));
         PipelineEnd end;
@@ -445,10 +513,10 @@ fs::path run_model(const fs::path& model_file, const RunOptions& options, Regist
   } catch (const Error& e) {
     // Input and plugin errors leave nothing; a solver that failed after writing keeps its output
     // in NAME.failed, beside (never over) an earlier result in NAME.
-    if (e.code() == ExitCode::solver_error && !out.files().empty()) {
+    if (folder && e.code() == ExitCode::solver_error && !out.files().empty()) {
       write_manifest("failed", e.what());
-      Error failed(fmt::format("{} (results written so far are in {}; {} is left as it was)", e.what(), out.failed_path().string(),
-                               out.final_path().string()),
+      Error failed(fmt::format("{} (results written so far are in {}; {} is left as it was)", e.what(), folder->failed_path().string(),
+                               folder->final_path().string()),
                    e.code());
       record_failure(failed.what());
       throw failed;

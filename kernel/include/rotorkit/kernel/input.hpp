@@ -178,6 +178,10 @@ ModelInput read_model(const std::filesystem::path& file, Registry& registry, Plu
 // The same from text (conformance examples, tests); `source_name` appears in messages.
 ModelInput read_model_text(const std::string& text, const std::string& source_name, const std::filesystem::path& folder,
                            Registry& registry, PluginLoader& loader, const ParameterOverride* override_value = nullptr);
+// The same with several parameters set, in order (the Python package's Model.set values, then a
+// sweep point's value); each named as a sweep's parameter is.
+ModelInput read_model_text(const std::string& text, const std::string& source_name, const std::filesystem::path& folder,
+                           Registry& registry, PluginLoader& loader, const std::vector<ParameterOverride>& overrides);
 
 // The parameters of an element or constraint instance with the controls at `values` (one per
 // model control; nullptr: their own values) added to the ones they drive. Errors (a driven value

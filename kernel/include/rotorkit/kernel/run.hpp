@@ -8,12 +8,14 @@
 #include <utility>
 #include <vector>
 
+#include "rotorkit/kernel/input.hpp"
 #include "rotorkit/system.hpp"
 
 namespace rk {
 
 class Registry;
 class PluginLoader;
+class OutputSink;
 struct Table;
 
 // What a run reports to a recorder (the run database, run_db.hpp) as it goes.
@@ -61,6 +63,22 @@ struct RunOptions {
   // Start from this state (a saved run's end, by DOF label; its time kept) and its controls
   // instead of rest; throws rk::Error when the model's DOFs or controls are not the saved ones.
   const RunState* restart = nullptr;
+  // Also given every table and file the run writes (the Python package keeps them in memory);
+  // with `write_folder` false the run writes no output folder at all.
+  OutputSink* also = nullptr;
+  bool write_folder = true;
+  // Only the analyses of these names, in the model's order (empty: all); an unknown name is an input error.
+  std::vector<std::string> analyses;
+};
+
+// A model as text with parameter values set over what it says (the Python package's Model).
+struct ModelSource {
+  std::filesystem::path file;  // the model file (messages, run.json, the default output name); for text: its name
+  std::string text;
+  std::filesystem::path folder;  // relative paths in the model are from here
+  std::vector<ParameterOverride> overrides;  // applied in order, before a sweep point's value
+  // Reads the file (throws rk::Error when it cannot be read).
+  static ModelSource from_file(const std::filesystem::path& file);
 };
 
 // Parse a command-line sweep ("rotor.omega=0:12:13", "damper_1.c=10,20,40"); throws rk::Error.
@@ -70,5 +88,9 @@ SweepInput parse_sweep_option(const std::string& text);
 // Returns the output folder written.
 std::filesystem::path run_model(const std::filesystem::path& model_file, const RunOptions& options, Registry& registry,
                                 PluginLoader& loader);
+// The same for a model source (run_model reads the file into one).
+std::filesystem::path run_model(const ModelSource& source, const RunOptions& options, Registry& registry, PluginLoader& loader);
+// The model read from a source (its overrides applied, and `extra` after them when given).
+ModelInput read_model(const ModelSource& source, Registry& registry, PluginLoader& loader, const ParameterOverride* extra = nullptr);
 
 }  // namespace rk
