@@ -3,6 +3,7 @@
 // run its analyses) whose tables are kept in memory. No model logic lives here.
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <variant>
@@ -41,9 +42,12 @@ struct Collected final : rk::OutputSink {
 };
 
 // The registry and the plugins loaded into it (the default search path, then the model's own).
+// Reading a model may load its plugins into the registry: one reader or run at a time per model,
+// each taken with the GIL released (a run's progress lines take it back).
 struct Plugins {
   rk::Registry registry;
   rk::PluginLoader loader{registry};
+  std::mutex busy;
   Plugins() { loader.load_default_plugins(); }
 };
 
@@ -126,7 +130,11 @@ struct Model {
     return m;
   }
   // Reads (and so validates) the model as it stands.
-  rk::ModelInput check() const { return rk::read_model(source, plugins->registry, plugins->loader); }
+  rk::ModelInput check() const {
+    py::gil_scoped_release released;
+    std::lock_guard<std::mutex> one(plugins->busy);
+    return rk::read_model(source, plugins->registry, plugins->loader);
+  }
 
   // A parameter as --sweep names it ("rotor.omega", "beam1.EI_flap", "global_frame.velocity[0]");
   // an earlier value of the same parameter is replaced. Refused (nothing set) when the model does
@@ -152,8 +160,17 @@ struct Model {
     if (output_dir) o.output = *output_dir;
     if (analyses) o.analyses = *analyses;
     if (sweep) o.sweep = *sweep;
-    if (!quiet) o.progress = [](const std::string& line) { py::print("rotorkit:", line, py::arg("flush") = true); };
-    const auto written = rk::run_model(source, o, plugins->registry, plugins->loader);
+    if (!quiet)
+      o.progress = [](const std::string& line) {
+        py::gil_scoped_acquire gil;
+        py::print("rotorkit:", line, py::arg("flush") = true);
+      };
+    std::filesystem::path written;
+    {
+      py::gil_scoped_release released;  // other Python threads run meanwhile (the run touches no Python object)
+      std::lock_guard<std::mutex> one(plugins->busy);
+      written = rk::run_model(source, o, plugins->registry, plugins->loader);
+    }
     return {out, output_dir ? std::optional<std::string>(written.string()) : std::nullopt};
   }
 };

@@ -138,3 +138,25 @@ def test_rotor_speed_study_example(source_dir, tmp_path):
         assert not (tmp_path / "fan_plot.png").exists()
     else:
         assert (tmp_path / "fan_plot.png").stat().st_size > 1000
+
+
+def test_runs_in_threads_equal_runs_in_turn(source_dir):
+    # A run releases the GIL: runs of separate models (and of one model) in threads at once give
+    # the numbers of the same runs one after another.
+    from concurrent.futures import ThreadPoolExecutor
+
+    path = str(source_dir / "examples" / "rotating_beam" / "rotating_beam.toml")
+    shared = rotorkit.Model.from_file(path)
+
+    def modes(omega, model=None):
+        m = model or rotorkit.Model.from_file(path)
+        if model is None:
+            m.set("rotor.omega", omega)
+        return m.run().table("modes")["omega_rad_per_s"]
+
+    in_turn = [modes(w) for w in (2.0, 5.0, 8.0, 11.0)] + [modes(0, shared)] * 2
+    with ThreadPoolExecutor(max_workers=6) as pool:
+        jobs = [pool.submit(modes, w) for w in (2.0, 5.0, 8.0, 11.0)] + [pool.submit(modes, 0, shared) for _ in range(2)]
+        at_once = [j.result() for j in jobs]
+    for a, b in zip(in_turn, at_once):
+        assert np.array_equal(a, b)
