@@ -14,8 +14,8 @@ target_link_libraries(rotorkit_python PRIVATE rotorkit::kernel)
 # (build/lib), and the kernel loads the plugins from lib/rotorkit/ beside that library, so no
 # environment variable is needed.
 set_target_properties(rotorkit_python PROPERTIES OUTPUT_NAME _rotorkit LIBRARY_OUTPUT_DIRECTORY ${ROTORKIT_PYTHON_DIR})
-add_custom_command(TARGET rotorkit_python POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/rotorkit/__init__.py ${ROTORKIT_PYTHON_DIR}/__init__.py)
+# __init__.py beside it (copied again whenever it changes: configure_file re-runs CMake then).
+configure_file(rotorkit/__init__.py ${ROTORKIT_PYTHON_DIR}/__init__.py COPYONLY)
 
 if(ROTORKIT_BUILD_TESTS)
   # Not in the sanitizer build: an ASan-built module loads into /usr/bin/python3 only with libasan

@@ -6,7 +6,7 @@
 Sets the rotor speed in a loop (the name `rotorkit run --sweep` takes), runs the model at each
 speed and collects the modes in memory; writes rotor_speed_study.csv (speed, mode, label,
 frequency) into OUT_DIR (default: rotor_speed_study_out), and fan_plot.png when matplotlib is
-importable (python3-matplotlib), with the 1P...4P lines of the rotor speed.
+importable (python3-matplotlib): the six lowest modes with the 1P...4P lines of the rotor speed.
 """
 import csv
 import pathlib
@@ -53,9 +53,12 @@ except ImportError:
 else:
     fig, ax = plt.subplots(figsize=(7, 5))
     data = np.array([(r[0], r[1], r[3]) for r in rows])
-    for mode in range(1, int(data[:, 1].max()) + 1):
+    labels = {r[1]: r[2] for r in rows if r[0] == speeds[-1]}  # each mode's dominant DOF at the top speed
+    shown = 6  # the lowest modes, where the per-rev lines cross
+    for mode in range(1, shown + 1):
         pick = data[:, 1] == mode
-        ax.plot(data[pick, 0], data[pick, 2], "o-", ms=3, label=f"mode {mode}")
+        ax.plot(data[pick, 0], data[pick, 2], "o-", ms=3, label=f"mode {mode} ({labels[mode]})")
+    data = data[data[:, 1] <= shown]
     for n in range(1, 5):
         ax.plot(speeds, n * speeds, "k:", lw=0.8)
         ax.annotate(f"{n}P", (speeds[-1], n * speeds[-1]), fontsize=8)

@@ -14,3 +14,6 @@ environment variable is needed. API: python/README.md.
 from ._rotorkit import Error, Model, Results, plugins
 
 __all__ = ["Error", "Model", "Results", "plugins"]
+for _name in __all__:  # rotorkit.Error in tracebacks, not rotorkit._rotorkit.Error
+    globals()[_name].__module__ = __name__
+del _name
