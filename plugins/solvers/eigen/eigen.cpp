@@ -190,6 +190,15 @@ class EigenAnalysis final : public rk::Analysis {
         throw rk::SolverError(
             "the stiffness is indefinite on the DOFs that carry mass, after condensing the massless DOFs and multipliers (an unstable equilibrium, or DOFs with neither stiffness nor mass)");
       auto dofs = rk::null_space_dofs(B.sparseView());
+      if (dofs.empty()) {
+        // Not singular but indefinite: name the DOF the most negative stiffness direction is mostly on.
+        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ev(B);
+        Eigen::Index j = 0;
+        ev.eigenvectors().col(0).cwiseAbs().maxCoeff(&j);
+        throw rk::SolverError(fmt::format("the stiffness is indefinite (an unstable equilibrium): its most negative eigenvalue {:.4g} is mostly "
+                                          "on DOF {}",
+                                          ev.eigenvalues()[0] + sigma, sys.dof_labels()[static_cast<std::size_t>(j)]));
+      }
       throw rk::SolverError(fmt::format("DOFs {} have neither stiffness nor mass, or the stiffness is indefinite (an unstable equilibrium)",
                                         rk::list_labels(sys.dof_labels(), dofs)));
     }

@@ -90,6 +90,24 @@ TEST_CASE("eigen refuses a massless DOF with no stiffness, naming it") {
   const std::string model = loose_model();
   CHECK_THROWS_WITH(session.run(model + "[[analyses]]\ntype = \"eigen\"\n", "u"), Catch::Contains("loose.q") && Catch::Contains("neither stiffness nor mass"));
   CHECK_THROWS_WITH(session.run(model + "[[analyses]]\ntype = \"eigen\"\ndamped = true\n", "d"), Catch::Contains("loose.q"));
+  // An indefinite (not singular) stiffness names the DOF of its most negative direction.
+  const std::string unstable = R"(
+[[nodes]]
+name = "a"
+kind = "scalar"
+[[nodes]]
+name = "b"
+kind = "scalar"
+[[elements]]
+type = "direct_matrix"
+dofs = ["a.q", "b.q"]
+K = [[100.0, 0.0], [0.0, -40.0]]
+M = [[1.0, 0.0], [0.0, 1.0]]
+[[analyses]]
+type = "eigen"
+)";
+  CHECK_THROWS_WITH(session.run(unstable, "indefinite"), Catch::Contains("the stiffness is indefinite") && Catch::Contains("-40") &&
+                                                             Catch::Contains("mostly on DOF b.q"));
 }
 
 // ---- method = "sparse": the requested modes by shift-invert Lanczos/Arnoldi, checked against the
