@@ -26,29 +26,16 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <fmt/format.h>
+#include <rotorkit/aero_model.hpp>
 #include <rotorkit/element.hpp>
 #include <rotorkit/plugin.hpp>
 
 namespace {
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
+// The rotation-vector helpers are the aerodynamic coupling's (rk::aero): one definition of R and T.
+using rk::aero::skew;
 Eigen::Vector3d vee_of_skew_part(const Eigen::Matrix3d& A) {
   return 0.5 * Eigen::Vector3d(A(2, 1) - A(1, 2), A(0, 2) - A(2, 0), A(1, 0) - A(0, 1));
-}
-Eigen::Matrix3d rotation(const Eigen::Vector3d& phi) {
-  const double a = phi.norm();
-  return a < 1e-300 ? Eigen::Matrix3d::Identity() : Eigen::AngleAxisd(a, phi / a).toRotationMatrix();
-}
-// omega = T(phi) phi' (spatial angular velocity of R = exp([phi]x)).
-Eigen::Matrix3d tangent(const Eigen::Vector3d& phi) {
-  const double a = phi.norm();
-  const Eigen::Matrix3d S = skew(phi);
-  if (a < 1e-6) return Eigen::Matrix3d::Identity() + 0.5 * S + S * S / 6.0;  // series, error O(a^4)
-  return Eigen::Matrix3d::Identity() + (1.0 - std::cos(a)) / (a * a) * S + (a - std::sin(a)) / (a * a * a) * S * S;
 }
 
 class Joint final : public rk::Element {
@@ -125,7 +112,7 @@ class Joint final : public rk::Element {
   void constraint(const Eigen::VectorXd& x, Eigen::Matrix<double, 6, 1>& g, Eigen::MatrixXd& J) const {
     const int n = static_cast<int>(axes_.size());
     const Eigen::Vector3d phi_a = x.segment<3>(3), phi_b = x.segment<3>(9);
-    const Eigen::Matrix3d Ra = rotation(phi_a), Rb = rotation(phi_b);
+    const Eigen::Matrix3d Ra = rk::aero::rotation_of(phi_a), Rb = rk::aero::rotation_of(phi_b);
     Eigen::Matrix3d P = Eigen::Matrix3d::Identity();  // R_1 ... R_i
     std::vector<Eigen::Vector3d> c(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) {
@@ -143,13 +130,13 @@ class Joint final : public rk::Element {
       G.col(k) = 0.5 * vee_of_skew_part(W * E + E.transpose() * W);
     }
     const Eigen::Matrix3d GRt = G * Rt.transpose();
-    const Eigen::Matrix3d Ta = tangent(phi_a);
+    const Eigen::Matrix3d Ta = rk::aero::tangent_of(phi_a);
     J.setZero(6, node_dofs());
     J.block<3, 3>(0, 0) = -Eigen::Matrix3d::Identity();
     J.block<3, 3>(0, 3) = skew(arm) * Ta;
     J.block<3, 3>(0, 6) = Eigen::Matrix3d::Identity();
     J.block<3, 3>(3, 3) = -GRt * Ta;
-    J.block<3, 3>(3, 9) = GRt * tangent(phi_b);
+    J.block<3, 3>(3, 9) = GRt * rk::aero::tangent_of(phi_b);
     for (int i = 0; i < n; ++i) J.block<3, 1>(3, 12 + i) = -GRt * c[static_cast<std::size_t>(i)];
   }
 
